@@ -1,0 +1,160 @@
+//! `neurotrack`: robust trajectory tracking of unicycle robots, from the command line.
+//!
+//! A thin layer over the `neurotrack` library: it parses arguments, calls the library and maps
+//! its errors to exit codes (2: bad configuration, 3: infeasible design, 1: anything else).
+
+use clap::{Parser, Subcommand};
+use neurotrack::scenario::{Scenario, CONTROLLERS, PRESETS};
+use neurotrack::{Error, RunOptions};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "neurotrack",
+    version,
+    about = "Robust trajectory tracking of unicycle robots: the DNN + ISM controller of the paper, comparisons and robustness studies"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Where a scenario comes from.
+#[derive(clap::Args, Clone)]
+#[group(multiple = false)]
+struct Source {
+    /// An embedded preset (see `neurotrack presets`).
+    #[arg(long)]
+    preset: Option<String>,
+    /// A scenario TOML file.
+    #[arg(long)]
+    config: Option<PathBuf>,
+}
+
+impl Source {
+    fn load(&self) -> neurotrack::Result<Scenario> {
+        match (&self.preset, &self.config) {
+            (_, Some(path)) => Scenario::from_file(path),
+            (Some(name), None) => Scenario::preset(name),
+            (None, None) => Scenario::preset("paper"),
+        }
+    }
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate one scenario with one controller; writes timeseries.csv and metrics.json.
+    Run {
+        #[command(flatten)]
+        source: Source,
+        /// Controller name (default: the scenario's).
+        #[arg(long)]
+        controller: Option<String>,
+        /// Override the horizon, s.
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Override the step, s.
+        #[arg(long)]
+        dt: Option<f64>,
+        /// Output folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+    /// List the embedded presets and controllers, or print one preset as TOML.
+    Presets {
+        /// Print this preset as a complete TOML scenario.
+        #[arg(long)]
+        show: Option<String>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match execute(cli.command) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code() as u8)
+        }
+    }
+}
+
+fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
+    match cmd {
+        Command::Run {
+            source,
+            controller,
+            duration,
+            dt,
+            out,
+        } => {
+            let mut scn = source.load()?;
+            if let Some(d) = duration {
+                scn.duration = d;
+            }
+            if let Some(d) = dt {
+                scn.dt = d;
+            }
+            let name = controller.unwrap_or_else(|| scn.controller.clone());
+            let checked = scn.check()?;
+            for w in &checked.warnings {
+                eprintln!("warning: {w}");
+            }
+            let opts = RunOptions {
+                keep_series: true,
+                progress: true,
+            };
+            let result = neurotrack::runner::run_checked(&scn, &checked, &name, opts)?;
+            neurotrack::output::write_run(&out, &result)?;
+            let m = &result.metrics;
+            let fmt = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.4e}"));
+            println!(
+                "{} / {}: status {}, rms_e {} over [{}, {}] s, max_e {}, final_e {}",
+                result.preset,
+                result.controller,
+                result.status,
+                fmt(m.rms_e),
+                result.window[0],
+                result.window[1],
+                fmt(m.max_e),
+                fmt(m.final_e)
+            );
+            if let Some(msg) = &result.message {
+                println!("diagnosis: {msg}");
+            }
+            println!(
+                "wrote {}/timeseries.csv and {}/metrics.json",
+                out.display(),
+                out.display()
+            );
+            Ok(if result.status == "ok" {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(4)
+            })
+        }
+        Command::Presets { show } => {
+            if let Some(name) = show {
+                let scn = Scenario::preset(&name)?;
+                print!("{}", scn.to_toml());
+                return Ok(ExitCode::SUCCESS);
+            }
+            println!("presets:");
+            for (name, _) in PRESETS {
+                let scn = Scenario::preset(name)?;
+                println!("  {name:<18} {}", scn.description);
+            }
+            println!("controllers:");
+            for (name, what) in CONTROLLERS {
+                println!("  {name:<18} {what}");
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+#[allow(dead_code)]
+fn _assert_error_is_std(e: Error) -> Box<dyn std::error::Error> {
+    Box::new(e)
+}

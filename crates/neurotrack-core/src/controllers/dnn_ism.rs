@@ -1,0 +1,282 @@
+//! The paper's controller: DNN identifier (13)-(14) + integral sliding mode (17)-(21), with the
+//! nominal feedback (19).
+//!
+//! `tau = u0 + u1` (9), `u0 = K e_hat` (19),
+//! `u1 = -phi2 - rho (GB)^T s / |(GB)^T s|` (20), with
+//! `phi1 = B_perp B_perp^+ W1 sigma1(e) e_hat`, `phi2 = B^+ W1 sigma1(e) e_hat + W2 sigma2(e)` (17)
+//! and the sliding variable (21)
+//! `s = G (e_hat(t) - e_hat(0)) - G int_0^t (A0 e_hat + B u0 + phi1)`, `G = B^+` (so `GB = I`).
+//! The robot's inputs follow from `tau` by eq. (6).
+//!
+//! [`Reading::AsPrinted`] implements these equations literally. [`Reading::Working`] builds `s` on
+//! the measured `e` and uses `u0 = -K e`; docs/paper-notes.md explains why the printed reading
+//! cannot track and why this one is the smallest change that does.
+
+use super::{Context, Controller, Diagnostics, Fault};
+use crate::error::{inputs_from_virtual, virtual_inputs};
+use crate::identifier::{DnnParams, DnnState, WeightMode};
+use crate::ode::OdeState;
+use crate::plant::Input;
+use crate::sigmoid::DenominatorMonitor;
+use nalgebra::{Matrix2, Matrix2x3, Matrix3, Vector2, Vector3};
+
+/// Which reading of the paper's ISM to implement.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reading {
+    /// Eqs. (19)-(21) as printed: `s` on `e_hat`, `u0 = K e_hat`.
+    AsPrinted,
+    /// `s` on the measured `e`, `u0 = -K e`.
+    Working,
+}
+
+/// The discontinuous part of `u1` (20).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SwitchLaw {
+    /// The unit vector `s / |s|` of eq. (20) (0 at `s = 0`).
+    Unit,
+    /// A boundary layer `s / (|s| + eps)`: continuous, removes chattering.
+    BoundaryLayer {
+        /// Layer width `eps > 0`.
+        eps: f64,
+    },
+}
+
+/// The options that distinguish the readings, explicit so a configuration can mix them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DnnIsmOptions {
+    /// Build the sliding variable (21) on the measured `e` instead of `e_hat`.
+    pub surface_on_measured: bool,
+    /// Feed back the measured `e` in (19) instead of `e_hat`.
+    pub nominal_on_measured: bool,
+    /// Sign of the nominal feedback: `u0 = sign K x` (`+1` as printed).
+    pub nominal_sign: f64,
+    /// The switching law of (20).
+    pub switch: SwitchLaw,
+}
+
+impl Reading {
+    /// The options of this reading (with the unit switching law of (20)).
+    pub fn options(self) -> DnnIsmOptions {
+        match self {
+            Reading::AsPrinted => DnnIsmOptions {
+                surface_on_measured: false,
+                nominal_on_measured: false,
+                nominal_sign: 1.0,
+                switch: SwitchLaw::Unit,
+            },
+            Reading::Working => DnnIsmOptions {
+                surface_on_measured: true,
+                nominal_on_measured: true,
+                nominal_sign: -1.0,
+                switch: SwitchLaw::Unit,
+            },
+        }
+    }
+}
+
+/// Continuous state of the DNN+ISM controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DnnIsmState {
+    /// The identifier (13)-(14).
+    pub id: DnnState,
+    /// The integral of (21): `int_0^t (A0 x + B u0 + phi1)`, with `x` the surface's error.
+    pub xi: Vector3<f64>,
+}
+
+impl OdeState for DnnIsmState {
+    #[inline(always)]
+    fn axpy(&self, h: f64, k: &Self) -> Self {
+        Self {
+            id: self.id.axpy(h, &k.id),
+            xi: self.xi + k.xi * h,
+        }
+    }
+    fn all_finite(&self) -> bool {
+        self.id.all_finite() && self.xi.all_finite()
+    }
+    fn max_abs(&self) -> f64 {
+        self.id.max_abs().max(self.xi.max_abs())
+    }
+}
+
+/// The DNN + ISM controller of the paper.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DnnIsm {
+    /// Identifier parameters.
+    pub id: DnnParams,
+    /// Nominal gain `K` (19).
+    pub k: Matrix2x3<f64>,
+    /// Switching gain `rho` (20).
+    pub rho: f64,
+    /// Reading options.
+    pub opts: DnnIsmOptions,
+    /// Initial weights `W1(0)`.
+    pub w1_0: Matrix3<f64>,
+    /// Initial weights `W2(0)`.
+    pub w2_0: Matrix2<f64>,
+    /// Initial identifier state `e_hat(0)`.
+    pub e_hat_0: Vector3<f64>,
+    surface_origin: Vector3<f64>,
+    monitor: DenominatorMonitor,
+    last_negative: Option<u16>,
+    diag: Diagnostics,
+}
+
+impl DnnIsm {
+    /// A controller from its parts; `w1_0`, `w2_0` are ignored (zero) when the identifier's
+    /// weights are [`WeightMode::Off`].
+    pub fn new(
+        id: DnnParams,
+        k: Matrix2x3<f64>,
+        rho: f64,
+        opts: DnnIsmOptions,
+        w1_0: Matrix3<f64>,
+        w2_0: Matrix2<f64>,
+    ) -> Self {
+        let off = id.weights == WeightMode::Off;
+        Self {
+            id,
+            k,
+            rho,
+            opts,
+            w1_0: if off { Matrix3::zeros() } else { w1_0 },
+            w2_0: if off { Matrix2::zeros() } else { w2_0 },
+            e_hat_0: Vector3::zeros(),
+            surface_origin: Vector3::zeros(),
+            monitor: DenominatorMonitor::default(),
+            last_negative: None,
+            diag: Diagnostics::default(),
+        }
+    }
+
+    /// The paper's gain `K` (Sec. IV-B).
+    pub fn paper_k() -> Matrix2x3<f64> {
+        Matrix2x3::new(1.75, 0.0, 3.4097, 0.0, 1.55, 0.0)
+    }
+
+    /// How close the sigmoids came to a pole so far.
+    pub fn monitor(&self) -> DenominatorMonitor {
+        self.monitor
+    }
+
+    #[inline]
+    fn surface_error(&self, ctx: &Context, x: &DnnIsmState) -> Vector3<f64> {
+        if self.opts.surface_on_measured {
+            ctx.e
+        } else {
+            x.id.e_hat
+        }
+    }
+
+    #[inline]
+    fn switch(&self, s: &Vector2<f64>) -> Vector2<f64> {
+        let n = s.norm();
+        match self.opts.switch {
+            SwitchLaw::Unit if n > 0.0 => s / n,
+            SwitchLaw::Unit => Vector2::zeros(),
+            SwitchLaw::BoundaryLayer { eps } => s / (n + eps),
+        }
+    }
+}
+
+impl Controller for DnnIsm {
+    type State = DnnIsmState;
+    /// The nominal control `u0` of the sample, used in the integral of (21).
+    type Hold = Vector2<f64>;
+
+    fn init(&mut self, ctx: &Context) -> Result<DnnIsmState, Fault> {
+        let id = DnnState {
+            e_hat: self.e_hat_0,
+            w1: self.w1_0,
+            w2: self.w2_0,
+        };
+        let value = self.id.barrier_value(&id.e_hat, &ctx.e);
+        if !(value < self.id.delta_bar) {
+            return Err(Fault::BarrierViolated(crate::identifier::BarrierCrossed {
+                value,
+                bound: self.id.delta_bar,
+            }));
+        }
+        let x = DnnIsmState {
+            id,
+            xi: Vector3::zeros(),
+        };
+        self.surface_origin = self.surface_error(ctx, &x);
+        self.monitor = DenominatorMonitor::default();
+        self.last_negative = None;
+        Ok(x)
+    }
+
+    fn sample(&mut self, ctx: &Context, x: &DnnIsmState) -> Result<(Input, Vector2<f64>), Fault> {
+        let act = self.id.activations(&ctx.e);
+        self.monitor.min_abs = self.monitor.min_abs.min(act.min_abs_den);
+        if let Some(prev) = self.last_negative {
+            self.monitor.sign_changes += u64::from((prev ^ act.negative).count_ones());
+        }
+        self.last_negative = Some(act.negative);
+
+        let barrier = self.id.barrier_value(&x.id.e_hat, &ctx.e);
+        if !(barrier < self.id.delta_bar) {
+            return Err(Fault::BarrierViolated(crate::identifier::BarrierCrossed {
+                value: barrier,
+                bound: self.id.delta_bar,
+            }));
+        }
+        // (21) with G = B^+: the first two coordinates.
+        let xs = self.surface_error(ctx, x) - self.surface_origin - x.xi;
+        let s = Vector2::new(xs[0], xs[1]);
+        // (19)
+        let xn = if self.opts.nominal_on_measured {
+            ctx.e
+        } else {
+            x.id.e_hat
+        };
+        let u0 = self.k * xn * self.opts.nominal_sign;
+        // (17): phi2 = B^+ W1 sigma1 e_hat + W2 sigma2.
+        let w1s = x.id.w1 * (act.s1 * x.id.e_hat);
+        let phi2 = Vector2::new(w1s[0], w1s[1]) + x.id.w2 * act.s2;
+        // (20) with GB = I.
+        let u1 = -phi2 - self.switch(&s) * self.rho;
+        let tau = u0 + u1;
+        let input = inputs_from_virtual(&ctx.e, &ctx.r, &tau);
+        if !(input.v.is_finite() && input.omega.is_finite()) {
+            return Err(Fault::NonFinite);
+        }
+        self.diag = Diagnostics {
+            e_hat: x.id.e_hat,
+            barrier,
+            s_norm: s.norm(),
+            w1_norm: x.id.w1.norm(),
+            w2_norm: x.id.w2.norm(),
+            min_abs_den: act.min_abs_den,
+        };
+        Ok((input, u0))
+    }
+
+    #[inline]
+    fn rate(
+        &self,
+        ctx: &Context,
+        x: &DnnIsmState,
+        u0: &Vector2<f64>,
+        input: &Input,
+    ) -> Result<DnnIsmState, Fault> {
+        let tau = virtual_inputs(&ctx.e, &ctx.r, input);
+        let act = self.id.activations(&ctx.e);
+        let id = self
+            .id
+            .rate(&ctx.e, &tau, &x.id, &act)
+            .map_err(Fault::BarrierViolated)?;
+        // Integrand of (21): A0 x + B u0 + phi1, phi1 = B_perp B_perp^+ W1 sigma1 e_hat.
+        let xs = self.surface_error(ctx, x);
+        let mut xi = self.id.a0 * xs;
+        xi[0] += u0[0];
+        xi[1] += u0[1];
+        xi[2] += (x.id.w1 * (act.s1 * x.id.e_hat))[2];
+        Ok(DnnIsmState { id, xi })
+    }
+
+    fn diagnostics(&self) -> Diagnostics {
+        self.diag
+    }
+}

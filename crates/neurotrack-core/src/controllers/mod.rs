@@ -1,0 +1,128 @@
+//! Tracking controllers behind one [`Controller`] trait.
+//!
+//! A controller is *sampled* once per control period (its output is then held: zero-order hold)
+//! and may carry a continuous internal state (DNN weights, identifier, ISM integral, super-twisting
+//! integrator) whose vector field [`Controller::rate`] is integrated together with the plant.
+
+pub mod c30;
+pub mod dnn_ism;
+pub mod kanayama;
+pub mod super_twisting;
+
+pub use c30::Maghenem;
+pub use dnn_ism::{DnnIsm, DnnIsmOptions, DnnIsmState, Reading, SwitchLaw};
+pub use kanayama::Kanayama;
+pub use super_twisting::SuperTwisting;
+
+use crate::identifier::BarrierCrossed;
+use crate::plant::{Input, Pose};
+use crate::reference::RefSample;
+use nalgebra::Vector3;
+
+/// What a controller sees at one instant.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Context {
+    /// Time, s.
+    pub t: f64,
+    /// The (measured) pose.
+    pub pose: Pose,
+    /// The reference sample.
+    pub r: RefSample,
+    /// The tracking error (4) computed from the measured pose.
+    pub e: Vector3<f64>,
+}
+
+impl Context {
+    /// Build a context, computing `e` by eq. (4).
+    #[inline]
+    pub fn new(t: f64, pose: Pose, r: RefSample) -> Self {
+        Self {
+            t,
+            pose,
+            r,
+            e: crate::error::tracking_error(&pose, &r),
+        }
+    }
+}
+
+/// Why a controller cannot go on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Fault {
+    /// The identifier's barrier was reached (eq. (14): `Gamma <= 0`).
+    BarrierViolated(BarrierCrossed),
+    /// A non-finite number appeared in the controller.
+    NonFinite,
+}
+
+impl core::fmt::Display for Fault {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Fault::BarrierViolated(b) => write!(
+                f,
+                "barrier reached: Delta^T P Delta = {:.6} >= Delta^+ = {}",
+                b.value, b.bound
+            ),
+            Fault::NonFinite => write!(f, "non-finite value in the controller"),
+        }
+    }
+}
+
+impl core::error::Error for Fault {}
+
+/// Per-sample diagnostics a controller may report (all `NaN` when not applicable).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Diagnostics {
+    /// Identifier estimate `e_hat`.
+    pub e_hat: Vector3<f64>,
+    /// `Delta^T P Delta`.
+    pub barrier: f64,
+    /// Sliding variable norm `|s|`.
+    pub s_norm: f64,
+    /// `||W1||_F`.
+    pub w1_norm: f64,
+    /// `||W2||_F`.
+    pub w2_norm: f64,
+    /// Smallest `|denominator|` of the sigmoids at this sample.
+    pub min_abs_den: f64,
+}
+
+impl Default for Diagnostics {
+    fn default() -> Self {
+        Self {
+            e_hat: Vector3::repeat(f64::NAN),
+            barrier: f64::NAN,
+            s_norm: f64::NAN,
+            w1_norm: f64::NAN,
+            w2_norm: f64::NAN,
+            min_abs_den: f64::NAN,
+        }
+    }
+}
+
+/// A trajectory-tracking controller for the unicycle.
+pub trait Controller {
+    /// Continuous internal state, integrated by the simulator (use `()` for none).
+    type State: crate::ode::OdeState;
+    /// What the controller holds between samples besides the input (use `()` for nothing).
+    type Hold: Copy;
+
+    /// The initial internal state, given the context at `t = 0`.
+    fn init(&mut self, ctx: &Context) -> Result<Self::State, Fault>;
+
+    /// Sample the controller at `ctx.t`: the input to hold over the coming period.
+    fn sample(&mut self, ctx: &Context, x: &Self::State) -> Result<(Input, Self::Hold), Fault>;
+
+    /// The internal state's rate at `ctx` while `input` (and `hold`) are held.
+    fn rate(
+        &self,
+        ctx: &Context,
+        x: &Self::State,
+        hold: &Self::Hold,
+        input: &Input,
+    ) -> Result<Self::State, Fault>;
+
+    /// Diagnostics of the last sample.
+    fn diagnostics(&self) -> Diagnostics {
+        Diagnostics::default()
+    }
+}

@@ -1,0 +1,68 @@
+//! Tracking error (4), its dynamics (5), the virtual inputs (6) and the LPV form (7)-(8).
+
+use crate::fmath::{cos, sin, sinc};
+use crate::plant::{Input, Pose};
+use crate::reference::RefSample;
+use nalgebra::{Matrix2, Matrix3, Matrix3x2, Vector2, Vector3};
+
+/// Eq. (4): the tracking error in the robot frame,
+/// `e1 = theta_d - theta`, `e2 = c(theta)(x_d - x) + s(theta)(y_d - y)`,
+/// `e3 = c(theta)(y_d - y) - s(theta)(x_d - x)`.
+#[inline]
+pub fn tracking_error(pose: &Pose, r: &RefSample) -> Vector3<f64> {
+    let (s, c) = (sin(pose.theta), cos(pose.theta));
+    let (ex, ey) = (r.x_d - pose.x, r.y_d - pose.y);
+    Vector3::new(r.theta_d - pose.theta, c * ex + s * ey, c * ey - s * ex)
+}
+
+/// Eq. (6): the virtual inputs `tau1 = omega_d - omega`, `tau2 = v_d cos(e1) - v`.
+#[inline]
+pub fn virtual_inputs(e: &Vector3<f64>, r: &RefSample, u: &Input) -> Vector2<f64> {
+    Vector2::new(r.omega_d - u.omega, r.v_d * cos(e[0]) - u.v)
+}
+
+/// The inverse of eq. (6): the robot inputs `(v, omega)` that realise the virtual input `tau`,
+/// `omega = omega_d - tau1`, `v = v_d cos(e1) - tau2`.
+#[inline]
+pub fn inputs_from_virtual(e: &Vector3<f64>, r: &RefSample, tau: &Vector2<f64>) -> Input {
+    Input::new(r.v_d * cos(e[0]) - tau[1], r.omega_d - tau[0])
+}
+
+/// Eq. (5): the tracking-error dynamics
+/// `e1' = -omega d1 + tau1`, `e2' = (1 + d1) omega e3 - v d2 + tau2`,
+/// `e3' = -(1 + d1) omega e2 + v_d s(e1)`.
+#[inline]
+pub fn error_rate(e: &Vector3<f64>, r: &RefSample, u: &Input, d: &Vector2<f64>) -> Vector3<f64> {
+    let tau = virtual_inputs(e, r, u);
+    let w = (1.0 + d[0]) * u.omega;
+    Vector3::new(
+        -u.omega * d[0] + tau[0],
+        w * e[2] - u.v * d[1] + tau[1],
+        -w * e[1] + r.v_d * sin(e[0]),
+    )
+}
+
+/// The input matrix `B` of eq. (8).
+pub fn b_matrix() -> Matrix3x2<f64> {
+    Matrix3x2::new(1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
+}
+
+/// `A(rho)` of eq. (8) with `rho = (v_d sc(e1), (1 + d1) omega)`.
+pub fn lpv_a(e: &Vector3<f64>, r: &RefSample, u: &Input, d: &Vector2<f64>) -> Matrix3<f64> {
+    let w = (1.0 + d[0]) * u.omega;
+    let vs = r.v_d * sinc(e[0]);
+    Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, w, vs, -w, 0.0)
+}
+
+/// `F(rho)` of eq. (7), **corrected**: `diag(-omega, -v)`, so that `F d = (-omega d1, -v d2)` as
+/// eq. (5) requires. The paper prints the anti-diagonal `[[0, -omega], [-v, 0]]`, which would give
+/// `(-omega d2, -v d1)` (see docs/paper-notes.md, eq. (8)).
+pub fn lpv_f(u: &Input) -> Matrix2<f64> {
+    Matrix2::new(-u.omega, 0.0, 0.0, -u.v)
+}
+
+/// Eq. (7): `e' = A(rho) e + B (tau + F(rho) d)`, the LPV form of eq. (5).
+pub fn lpv_rate(e: &Vector3<f64>, r: &RefSample, u: &Input, d: &Vector2<f64>) -> Vector3<f64> {
+    let tau = virtual_inputs(e, r, u);
+    lpv_a(e, r, u, d) * e + b_matrix() * (tau + lpv_f(u) * d)
+}

@@ -1,0 +1,105 @@
+//! The classical fourth-order Runge-Kutta step over any state with vector-space operations.
+
+use nalgebra::{Matrix2, Matrix3, SVector, Vector2, Vector3};
+
+/// A state that RK4 can integrate: a finite-dimensional real vector space, stored by value.
+pub trait OdeState: Copy {
+    /// `self + h * k`.
+    fn axpy(&self, h: f64, k: &Self) -> Self;
+    /// Whether every component is finite.
+    fn all_finite(&self) -> bool;
+    /// Largest absolute component (used to detect blow-up).
+    fn max_abs(&self) -> f64;
+}
+
+impl<const N: usize> OdeState for SVector<f64, N> {
+    #[inline(always)]
+    fn axpy(&self, h: f64, k: &Self) -> Self {
+        self + k * h
+    }
+    #[inline]
+    fn all_finite(&self) -> bool {
+        self.iter().all(|x| x.is_finite())
+    }
+    #[inline]
+    fn max_abs(&self) -> f64 {
+        self.iter().fold(0.0, |m, x| m.max(x.abs()))
+    }
+}
+
+macro_rules! ode_state_matrix {
+    ($($t:ty),*) => {$(
+        impl OdeState for $t {
+            #[inline(always)]
+            fn axpy(&self, h: f64, k: &Self) -> Self {
+                self + k * h
+            }
+            #[inline]
+            fn all_finite(&self) -> bool {
+                self.iter().all(|x| x.is_finite())
+            }
+            #[inline]
+            fn max_abs(&self) -> f64 {
+                self.iter().fold(0.0, |m, x| m.max(x.abs()))
+            }
+        }
+    )*};
+}
+ode_state_matrix!(Matrix2<f64>, Matrix3<f64>);
+// Vector2/Vector3 are SVector<f64, N> and covered above.
+const _: fn() = || {
+    fn is_state<S: OdeState>() {}
+    is_state::<Vector2<f64>>();
+    is_state::<Vector3<f64>>();
+};
+
+impl OdeState for () {
+    #[inline(always)]
+    fn axpy(&self, _h: f64, _k: &Self) -> Self {}
+    #[inline(always)]
+    fn all_finite(&self) -> bool {
+        true
+    }
+    #[inline(always)]
+    fn max_abs(&self) -> f64 {
+        0.0
+    }
+}
+
+impl<A: OdeState, B: OdeState> OdeState for (A, B) {
+    #[inline(always)]
+    fn axpy(&self, h: f64, k: &Self) -> Self {
+        (self.0.axpy(h, &k.0), self.1.axpy(h, &k.1))
+    }
+    #[inline]
+    fn all_finite(&self) -> bool {
+        self.0.all_finite() && self.1.all_finite()
+    }
+    #[inline]
+    fn max_abs(&self) -> f64 {
+        self.0.max_abs().max(self.1.max_abs())
+    }
+}
+
+/// One classical RK4 step of `y' = f(t, y)` from `(t, y)` with step `h`:
+/// `y+ = y + h/6 (k1 + 2 k2 + 2 k3 + k4)`. The first error returned by `f` aborts the step.
+#[inline]
+pub fn rk4_step<S, E>(
+    t: f64,
+    h: f64,
+    y: &S,
+    mut f: impl FnMut(f64, &S) -> Result<S, E>,
+) -> Result<S, E>
+where
+    S: OdeState,
+{
+    let k1 = f(t, y)?;
+    let k2 = f(t + 0.5 * h, &y.axpy(0.5 * h, &k1))?;
+    let k3 = f(t + 0.5 * h, &y.axpy(0.5 * h, &k2))?;
+    let k4 = f(t + h, &y.axpy(h, &k3))?;
+    let h6 = h / 6.0;
+    Ok(y.axpy(h6, &k1)
+        .axpy(2.0 * h6, &k2)
+        .axpy(2.0 * h6, &k3)
+        .axpy(h6, &k4))
+}

@@ -1,0 +1,251 @@
+//! Sigmoid activations of the DNN, eq. (11), and their bounds, eq. (12).
+//!
+//! Each entry is `sigma(e) = 1 / (a + b exp(-c^T e))`. It is bounded and Lipschitz iff `a` and
+//! `b` have the same sign and `a != 0` (or `b = 0`, a constant); otherwise the denominator
+//! vanishes at the reachable level set `c^T e = -ln(-a/b)` (a pole), or `sigma` grows without
+//! bound (`a = 0`). [`SigmoidEntry::pole`] tells which.
+
+use crate::fmath::{exp, ln};
+use nalgebra::{Matrix2x3, Matrix3, Vector2, Vector3};
+
+/// One sigmoid `1 / (a + b exp(-c^T e))` (eq. (11)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SigmoidEntry {
+    /// `a_z`.
+    pub a: f64,
+    /// `b_z`.
+    pub b: f64,
+    /// `c_z`.
+    pub c: Vector3<f64>,
+}
+
+/// Whether and where a sigmoid entry is singular.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Singularity {
+    /// Bounded and Lipschitz everywhere.
+    None,
+    /// The denominator vanishes on the plane `c^T e = level` (opposite signs of `a`, `b`).
+    Pole {
+        /// The level `-ln(-a/b)` of `c^T e` where `a + b exp(-c^T e) = 0`.
+        level: f64,
+    },
+    /// `a = 0`: `sigma = exp(c^T e)/b` is unbounded.
+    Unbounded,
+    /// The entry is identically infinite (`a + b = 0` with `c = 0`, or `a = b = 0`).
+    Degenerate,
+}
+
+impl SigmoidEntry {
+    /// The entry's value and its denominator `a + b exp(-c^T e)`.
+    #[inline]
+    pub fn eval(&self, e: &Vector3<f64>) -> (f64, f64) {
+        let den = self.a + self.b * exp(-self.c.dot(e));
+        (1.0 / den, den)
+    }
+
+    /// Whether the denominator can vanish or the entry is unbounded.
+    pub fn pole(&self) -> Singularity {
+        let c_zero = self.c.iter().all(|&x| x == 0.0);
+        if self.b == 0.0 || c_zero {
+            let den = self.a + if c_zero { self.b } else { 0.0 };
+            return if den == 0.0 {
+                Singularity::Degenerate
+            } else {
+                Singularity::None
+            };
+        }
+        if self.a == 0.0 {
+            return Singularity::Unbounded;
+        }
+        if (self.a > 0.0) != (self.b > 0.0) {
+            return Singularity::Pole {
+                level: -ln(-self.a / self.b),
+            };
+        }
+        Singularity::None
+    }
+
+    /// `sup |sigma|` for a pole-free entry: `1/|a|` (or `1/|a + b|` for a constant one).
+    pub fn sup_abs(&self) -> Option<f64> {
+        match self.pole() {
+            Singularity::None => {
+                let c_zero = self.c.iter().all(|&x| x == 0.0);
+                Some(if c_zero {
+                    1.0 / (self.a + self.b).abs()
+                } else {
+                    1.0 / self.a.abs()
+                })
+            }
+            _ => None,
+        }
+    }
+
+    /// Lipschitz constant of a pole-free entry: `|c| / (4 |a|)`. With `u = b exp(-z) > 0`
+    /// (same signs), `|d sigma / dz| = |u| / (a + u)^2 <= 1 / (4|a|)`, attained at `u = a`.
+    pub fn lipschitz(&self) -> Option<f64> {
+        match self.pole() {
+            Singularity::None => {
+                if self.b == 0.0 {
+                    Some(0.0)
+                } else {
+                    Some(self.c.norm() / (4.0 * self.a.abs()))
+                }
+            }
+            _ => None,
+        }
+    }
+}
+
+/// Running record of how close a sigmoid came to a pole during a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DenominatorMonitor {
+    /// Smallest `|a + b exp(-c^T e)|` seen.
+    pub min_abs: f64,
+    /// How many times some entry's denominator changed sign between two samples.
+    pub sign_changes: u64,
+}
+
+impl Default for DenominatorMonitor {
+    fn default() -> Self {
+        Self {
+            min_abs: f64::INFINITY,
+            sign_changes: 0,
+        }
+    }
+}
+
+/// The matrix activation `sigma1 : R^3 -> R^{3x3}` of eq. (10), entry-wise eq. (11).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sigmoid1 {
+    /// The nine entries, row-major: `entries[3 i + j]` is `sigma1_{ij}`.
+    pub entries: [SigmoidEntry; 9],
+}
+
+/// The vector activation `sigma2 : R^3 -> R^2` of eq. (10), entry-wise eq. (11).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sigmoid2 {
+    /// The two entries.
+    pub entries: [SigmoidEntry; 2],
+}
+
+/// How the printed 3x3 matrix `c_sigma1` assigns a vector `c` to each of the nine entries of
+/// `sigma1` (the paper prints 3 vectors for 9 entries; see docs/paper-notes.md, eq. (11)).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum CMapping {
+    /// Entry `(i, j)` uses row `i` of the printed matrix.
+    #[default]
+    Row,
+    /// Entry `(i, j)` uses column `j` of the printed matrix (i.e. row `j`).
+    Column,
+}
+
+impl Sigmoid1 {
+    /// Build from the printed vectors: `a`, `b` of length 9 (row-major entries) and the 3x3 `c`.
+    pub fn from_printed(a: &[f64; 9], b: &[f64; 9], c: &Matrix3<f64>, map: CMapping) -> Self {
+        let entries = core::array::from_fn(|k| {
+            let (i, j) = (k / 3, k % 3);
+            let row = match map {
+                CMapping::Row => i,
+                CMapping::Column => j,
+            };
+            SigmoidEntry {
+                a: a[k],
+                b: b[k],
+                c: c.row(row).transpose(),
+            }
+        });
+        Self { entries }
+    }
+
+    /// The paper's `sigma1` (Sec. IV-A): `a = 150 a~`, `b = 20 b~`, `c = 20 C`, where the last
+    /// entry of `a~`, printed "02", is read as 0.2.
+    pub fn paper(map: CMapping) -> Self {
+        let at = [0.5, 0.7, -0.2, 1.0, 0.5, 0.7, -0.2, 1.0, 0.2];
+        let bt = [1.5, 1.7, 1.2, 1.0, 2.3, -1.2, 2.2, 0.9, 0.1];
+        let c = Matrix3::new(
+            0.5470, 0.1890, 0.3685, 0.2963, 0.6868, 0.6256, 0.7447, 0.1835, 0.7802,
+        ) * 20.0;
+        Self::from_printed(&at.map(|x| 150.0 * x), &bt.map(|x| 20.0 * x), &c, map)
+    }
+
+    /// `sigma1(e)`, and the smallest `|denominator|` among the entries together with a bit mask
+    /// of the entries whose denominator is negative.
+    #[inline]
+    pub fn eval(&self, e: &Vector3<f64>) -> (Matrix3<f64>, f64, u16) {
+        let mut m = Matrix3::zeros();
+        let (mut min_abs, mut neg) = (f64::INFINITY, 0u16);
+        for (k, entry) in self.entries.iter().enumerate() {
+            let (s, den) = entry.eval(e);
+            m[(k / 3, k % 3)] = s;
+            min_abs = min_abs.min(den.abs());
+            if den < 0.0 {
+                neg |= 1 << k;
+            }
+        }
+        (m, min_abs, neg)
+    }
+
+    /// `sigma1^+ = sup ||sigma1||_F^2` (eq. (12)), `None` if some entry is singular.
+    pub fn sup_norm_sq(&self) -> Option<f64> {
+        self.entries
+            .iter()
+            .map(|e| e.sup_abs().map(|s| s * s))
+            .sum()
+    }
+
+    /// `L_sigma1` with `||sigma1(z2) - sigma1(z1)||_F^2 <= L ||z2 - z1||^2` (eq. (12)).
+    pub fn lipschitz_sq(&self) -> Option<f64> {
+        self.entries
+            .iter()
+            .map(|e| e.lipschitz().map(|l| l * l))
+            .sum()
+    }
+}
+
+impl Sigmoid2 {
+    /// The paper's `sigma2` (Sec. IV-A): `a = 15 (0.5, 0.7)`, `b = 50 (1.5, 1.7)`, both rows of
+    /// `c` equal to `5 (0.5470, 0.1890, 0.3685)`.
+    pub fn paper() -> Self {
+        let c = Vector3::new(0.5470, 0.1890, 0.3685) * 5.0;
+        Self {
+            entries: [
+                SigmoidEntry { a: 7.5, b: 75.0, c },
+                SigmoidEntry {
+                    a: 10.5,
+                    b: 85.0,
+                    c,
+                },
+            ],
+        }
+    }
+
+    /// `sigma2(e)`, the smallest `|denominator|` and the negative-denominator mask.
+    #[inline]
+    pub fn eval(&self, e: &Vector3<f64>) -> (Vector2<f64>, f64, u16) {
+        let (s0, d0) = self.entries[0].eval(e);
+        let (s1, d1) = self.entries[1].eval(e);
+        let neg = u16::from(d0 < 0.0) | (u16::from(d1 < 0.0) << 1);
+        (Vector2::new(s0, s1), d0.abs().min(d1.abs()), neg)
+    }
+
+    /// `sigma2^+ = sup ||sigma2||^2` (eq. (12)), `None` if some entry is singular.
+    pub fn sup_norm_sq(&self) -> Option<f64> {
+        self.entries
+            .iter()
+            .map(|e| e.sup_abs().map(|s| s * s))
+            .sum()
+    }
+
+    /// `L_sigma2` with `||sigma2(z2) - sigma2(z1)||^2 <= L ||z2 - z1||^2` (eq. (12)).
+    pub fn lipschitz_sq(&self) -> Option<f64> {
+        self.entries
+            .iter()
+            .map(|e| e.lipschitz().map(|l| l * l))
+            .sum()
+    }
+
+    /// The `c` vectors as rows of a 2x3 matrix.
+    pub fn c_matrix(&self) -> Matrix2x3<f64> {
+        Matrix2x3::from_rows(&[self.entries[0].c.transpose(), self.entries[1].c.transpose()])
+    }
+}

@@ -1,0 +1,66 @@
+//! Output files, written whole or not at all (temporary file in the same folder, then rename).
+
+use crate::error::{Error, Result};
+use crate::runner::RunResult;
+use std::io::Write;
+use std::path::Path;
+
+/// Write `bytes` to `path` atomically: a temporary sibling is written, flushed and renamed.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let name = path
+        .file_name()
+        .ok_or_else(|| Error::io(path, "not a file name"))?
+        .to_string_lossy();
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let res = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = res {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(Error::io(path, e));
+    }
+    Ok(())
+}
+
+/// The CSV text of a run's series (header line first).
+pub fn series_csv(result: &RunResult) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::with_capacity(result.series.len() * 200));
+    if result.series.is_empty() {
+        w.write_record(CSV_HEADER)
+            .map_err(|e| Error::io("timeseries.csv", e))?;
+    }
+    for row in &result.series {
+        w.serialize(row)
+            .map_err(|e| Error::io("timeseries.csv", e))?;
+    }
+    w.into_inner().map_err(|e| Error::io("timeseries.csv", e))
+}
+
+/// The columns of timeseries.csv.
+pub const CSV_HEADER: &[&str] = &[
+    "t", "x", "y", "theta", "x_d", "y_d", "theta_d", "e1", "e2", "e3", "v", "omega", "d1", "d2",
+    "e_hat1", "e_hat2", "e_hat3", "barrier", "s_norm", "w1_norm", "w2_norm",
+];
+
+/// Pretty JSON of any serialisable value, with a final newline.
+pub fn json_bytes<T: serde::Serialize>(v: &T) -> Vec<u8> {
+    let mut s = serde_json::to_vec_pretty(v).expect("serialisable");
+    s.push(b'\n');
+    s
+}
+
+/// Write `timeseries.csv` and `metrics.json` of a run into `dir`.
+pub fn write_run(dir: &Path, result: &RunResult) -> Result<()> {
+    let csv = series_csv(result)?;
+    let json = json_bytes(result);
+    write_atomic(&dir.join("timeseries.csv"), &csv)?;
+    write_atomic(&dir.join("metrics.json"), &json)
+}

@@ -1,0 +1,507 @@
+//! One simulation run of a scenario with a named controller: the loop, the recorded series, the
+//! metrics and the per-controller reports (barrier, identification, sigmoid poles).
+
+use crate::error::Result;
+use crate::scenario::{unknown_controller, Checked, Scenario};
+use neurotrack_core::controllers::{Controller, DnnIsm};
+use neurotrack_core::metrics::{Metrics, MetricsAccumulator};
+use neurotrack_core::prelude::*;
+use neurotrack_core::sim::StepRecord;
+use serde::Serialize;
+
+/// One row of `timeseries.csv`.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct Row {
+    /// Time, s.
+    pub t: f64,
+    /// Robot `x`, m.
+    pub x: f64,
+    /// Robot `y`, m.
+    pub y: f64,
+    /// Robot heading, rad.
+    pub theta: f64,
+    /// Reference `x_d`, m.
+    pub x_d: f64,
+    /// Reference `y_d`, m.
+    pub y_d: f64,
+    /// Reference heading, rad.
+    pub theta_d: f64,
+    /// Tracking error `e1`, rad.
+    pub e1: f64,
+    /// Tracking error `e2`, m.
+    pub e2: f64,
+    /// Tracking error `e3`, m.
+    pub e3: f64,
+    /// Applied `v`, m/s.
+    pub v: f64,
+    /// Applied `omega`, rad/s.
+    pub omega: f64,
+    /// `d1(t)`.
+    pub d1: f64,
+    /// `d2(t)`.
+    pub d2: f64,
+    /// Identifier `e_hat1` (NaN when not applicable).
+    pub e_hat1: f64,
+    /// Identifier `e_hat2`.
+    pub e_hat2: f64,
+    /// Identifier `e_hat3`.
+    pub e_hat3: f64,
+    /// `Delta^T P Delta`.
+    pub barrier: f64,
+    /// `|s|`.
+    pub s_norm: f64,
+    /// `||W1||_F`.
+    pub w1_norm: f64,
+    /// `||W2||_F`.
+    pub w2_norm: f64,
+}
+
+impl Row {
+    fn from_record(r: &StepRecord) -> Self {
+        Self {
+            t: r.t,
+            x: r.pose.x,
+            y: r.pose.y,
+            theta: r.pose.theta,
+            x_d: r.r.x_d,
+            y_d: r.r.y_d,
+            theta_d: r.r.theta_d,
+            e1: r.e[0],
+            e2: r.e[1],
+            e3: r.e[2],
+            v: r.input.v,
+            omega: r.input.omega,
+            d1: r.d[0],
+            d2: r.d[1],
+            e_hat1: r.diag.e_hat[0],
+            e_hat2: r.diag.e_hat[1],
+            e_hat3: r.diag.e_hat[2],
+            barrier: r.diag.barrier,
+            s_norm: r.diag.s_norm,
+            w1_norm: r.diag.w1_norm,
+            w2_norm: r.diag.w2_norm,
+        }
+    }
+
+    /// `|e|`.
+    pub fn e_norm(&self) -> f64 {
+        (self.e1 * self.e1 + self.e2 * self.e2 + self.e3 * self.e3).sqrt()
+    }
+
+    /// `|e_hat - e|`.
+    pub fn delta_norm(&self) -> f64 {
+        let d = [
+            self.e_hat1 - self.e1,
+            self.e_hat2 - self.e2,
+            self.e_hat3 - self.e3,
+        ];
+        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+    }
+}
+
+/// The barrier report of a DNN run (metrics.json key `barrier`).
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct BarrierReport {
+    /// `Delta(0)^T P Delta(0)`.
+    pub initial: f64,
+    /// Largest `Delta^T P Delta` sampled.
+    pub max: f64,
+    /// `Delta^+`.
+    pub bound: f64,
+    /// Time the barrier was reached, or null.
+    pub violated_at: Option<f64>,
+    /// Largest `Delta^T P Delta / Delta^+` after `t = 0.1 s`.
+    pub max_ratio_after_0_1s: f64,
+}
+
+/// The identification report (metrics.json key `identification`).
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct IdentificationReport {
+    /// `[1, T]`.
+    pub window: [f64; 2],
+    /// RMS of `|e_hat - e|` over the window.
+    pub rms_delta: f64,
+    /// RMS of `|e|` over the window.
+    pub rms_e: f64,
+}
+
+/// The sigmoid report (metrics.json key `sigmoid`).
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct SigmoidReport {
+    /// Smallest `|a + b exp(-c^T e)|` sampled.
+    pub min_abs_denominator: f64,
+    /// How many times an entry's denominator changed sign.
+    pub sign_changes: u64,
+}
+
+/// The result of one run (everything in metrics.json, plus the optional series).
+#[derive(Clone, Debug, Serialize)]
+pub struct RunResult {
+    /// Scenario (preset) name.
+    pub preset: String,
+    /// Controller name.
+    pub controller: String,
+    /// Configured horizon, s.
+    pub duration_s: f64,
+    /// Step, s.
+    pub dt: f64,
+    /// Metrics window `[t_w, T]`.
+    pub window: [f64; 2],
+    /// `ok`, `barrier_violated` or `diverged`.
+    pub status: String,
+    /// Metrics.
+    #[serde(flatten)]
+    pub metrics: MetricsJson,
+    /// Time actually simulated, s.
+    pub simulated_s: f64,
+    /// Diagnosis when status is not ok.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub message: Option<String>,
+    /// Last finite state `(x, y, theta)` when the run stopped early.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub last_state: Option<[f64; 3]>,
+    /// Barrier report (DNN controllers).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub barrier: Option<BarrierReport>,
+    /// Identification report (DNN controllers).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub identification: Option<IdentificationReport>,
+    /// Sigmoid report (DNN controllers).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sigmoid: Option<SigmoidReport>,
+    /// Switching gain used (ISM controllers).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rho: Option<f64>,
+    /// Validation warnings.
+    pub warnings: Vec<String>,
+    /// The recorded series (not serialised into metrics.json).
+    #[serde(skip)]
+    pub series: Vec<Row>,
+}
+
+/// The metric keys of metrics.json (`null` for a metric that is not defined).
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct MetricsJson {
+    /// See [`Metrics::rms_e`].
+    pub rms_e: Option<f64>,
+    /// See [`Metrics::max_e`].
+    pub max_e: Option<f64>,
+    /// See [`Metrics::iae`].
+    pub iae: Option<f64>,
+    /// See [`Metrics::ise`].
+    pub ise: Option<f64>,
+    /// See [`Metrics::itae`].
+    pub itae: Option<f64>,
+    /// See [`Metrics::effort`].
+    pub effort: Option<f64>,
+    /// See [`Metrics::tv_omega_per_s`].
+    pub tv_omega_per_s: Option<f64>,
+    /// See [`Metrics::final_e`].
+    pub final_e: Option<f64>,
+}
+
+impl From<Metrics> for MetricsJson {
+    fn from(m: Metrics) -> Self {
+        let f = |x: f64| x.is_finite().then_some(x);
+        Self {
+            rms_e: f(m.rms_e),
+            max_e: f(m.max_e),
+            iae: f(m.iae),
+            ise: f(m.ise),
+            itae: f(m.itae),
+            effort: f(m.effort),
+            tv_omega_per_s: f(m.tv_omega_per_s),
+            final_e: f(m.final_e),
+        }
+    }
+}
+
+/// Options of a run.
+#[derive(Clone, Copy, Debug)]
+pub struct RunOptions {
+    /// Keep the whole time series (for CSV and figures); sweeps keep only metrics.
+    pub keep_series: bool,
+    /// Show a progress bar on a terminal.
+    pub progress: bool,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            keep_series: true,
+            progress: false,
+        }
+    }
+}
+
+/// What a controller can add to the report beyond the common metrics.
+pub trait Reporting {
+    /// The sigmoid pole monitor, for DNN controllers.
+    fn sigmoid_report(&self) -> Option<SigmoidReport> {
+        None
+    }
+    /// The switching gain, for ISM controllers.
+    fn rho(&self) -> Option<f64> {
+        None
+    }
+    /// The barrier bound `Delta^+`, for DNN controllers.
+    fn barrier_bound(&self) -> Option<f64> {
+        None
+    }
+}
+
+impl Reporting for DnnIsm {
+    fn sigmoid_report(&self) -> Option<SigmoidReport> {
+        let m = self.monitor();
+        Some(SigmoidReport {
+            min_abs_denominator: m.min_abs,
+            sign_changes: m.sign_changes,
+        })
+    }
+    fn rho(&self) -> Option<f64> {
+        Some(self.rho)
+    }
+    fn barrier_bound(&self) -> Option<f64> {
+        Some(self.id.delta_bar)
+    }
+}
+impl Reporting for Maghenem {}
+impl Reporting for Kanayama {}
+impl Reporting for SuperTwisting {}
+
+/// Running statistics of the DNN diagnostics.
+struct DiagAccumulator {
+    initial: f64,
+    max: f64,
+    max_after: f64,
+    n: u64,
+    sum_delta_sq: f64,
+    sum_e_sq: f64,
+}
+
+impl DiagAccumulator {
+    fn new() -> Self {
+        Self {
+            initial: f64::NAN,
+            max: f64::NAN,
+            max_after: f64::NAN,
+            n: 0,
+            sum_delta_sq: 0.0,
+            sum_e_sq: 0.0,
+        }
+    }
+
+    fn push(&mut self, rec: &StepRecord) {
+        let b = rec.diag.barrier;
+        if !b.is_finite() {
+            return;
+        }
+        if self.initial.is_nan() {
+            self.initial = b;
+        }
+        self.max = if self.max.is_nan() {
+            b
+        } else {
+            self.max.max(b)
+        };
+        if rec.t >= 0.1 - 1e-12 {
+            self.max_after = if self.max_after.is_nan() {
+                b
+            } else {
+                self.max_after.max(b)
+            };
+        }
+        if rec.t >= 1.0 - 1e-12 {
+            self.n += 1;
+            self.sum_delta_sq += (rec.diag.e_hat - rec.e).norm_squared();
+            self.sum_e_sq += rec.e.norm_squared();
+        }
+    }
+}
+
+/// Run a scenario with the named controller.
+pub fn run(scn: &Scenario, controller: &str, opts: RunOptions) -> Result<RunResult> {
+    let checked = scn.check()?;
+    run_checked(scn, &checked, controller, opts)
+}
+
+/// Run a scenario already validated by [`Scenario::check`].
+pub fn run_checked(
+    scn: &Scenario,
+    checked: &Checked,
+    controller: &str,
+    opts: RunOptions,
+) -> Result<RunResult> {
+    let c = &scn.controllers;
+    Ok(match controller {
+        "dnn-ism" | "dnn-ism-bl" | "ism" => {
+            let ctl = scn.dnn_ism(controller, checked)?;
+            simulate(scn, checked, controller, ctl, opts)
+        }
+        "c30" => simulate(
+            scn,
+            checked,
+            controller,
+            Maghenem {
+                kx: c.c30.kx,
+                ky: c.c30.ky,
+                ktheta: c.c30.ktheta,
+                as_printed: c.c30.as_printed,
+            },
+            opts,
+        ),
+        "kanayama" => simulate(
+            scn,
+            checked,
+            controller,
+            Kanayama {
+                kx: c.kanayama.kx,
+                ky: c.kanayama.ky,
+                ktheta: c.kanayama.ktheta,
+            },
+            opts,
+        ),
+        "super-twisting" => simulate(
+            scn,
+            checked,
+            controller,
+            SuperTwisting {
+                k1: c.super_twisting.k1,
+                k2: c.super_twisting.k2,
+                k_lin: c.super_twisting.k_lin,
+                k3: c.super_twisting.k3,
+            },
+            opts,
+        ),
+        other => return Err(unknown_controller(other)),
+    })
+}
+
+fn progress_bar(n: u64, show: bool) -> Option<indicatif::ProgressBar> {
+    use std::io::IsTerminal;
+    if !show || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let pb = indicatif::ProgressBar::new(n);
+    pb.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}% eta {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    Some(pb)
+}
+
+/// The closed loop for one controller type (monomorphised: no dynamic dispatch per step).
+pub fn simulate<C: Controller + Reporting>(
+    scn: &Scenario,
+    checked: &Checked,
+    name: &str,
+    ctl: C,
+    opts: RunOptions,
+) -> RunResult {
+    let cfg = scn.sim_config().expect("validated by check()");
+    let n_steps = (scn.duration / scn.dt).round() as u64;
+    let t_end = n_steps as f64 * scn.dt;
+    let window_start = if scn.window_start < t_end {
+        scn.window_start
+    } else {
+        0.0
+    };
+    let mut result = RunResult {
+        preset: scn.name.clone(),
+        controller: name.to_string(),
+        duration_s: scn.duration,
+        dt: scn.dt,
+        window: [window_start, t_end],
+        status: "ok".into(),
+        metrics: Metrics::default().into(),
+        simulated_s: 0.0,
+        message: None,
+        last_state: None,
+        barrier: None,
+        identification: None,
+        sigmoid: None,
+        rho: ctl.rho(),
+        warnings: checked.warnings.clone(),
+        series: Vec::new(),
+    };
+    let bound = ctl.barrier_bound();
+    let mut sim = match Simulator::new(scn.path(), ctl, cfg) {
+        Ok(s) => s,
+        Err(f) => {
+            result.status = f.status().into();
+            result.message = Some(f.to_string());
+            return result;
+        }
+    };
+    if opts.keep_series {
+        result.series.reserve_exact(n_steps as usize + 1);
+    }
+    let mut acc = MetricsAccumulator::new(window_start);
+    let mut diag = DiagAccumulator::new();
+    let pb = progress_bar(n_steps, opts.progress);
+    if let Some(pb) = &pb {
+        pb.set_message(format!("{} / {name}", scn.name));
+    }
+    let mut fault = None;
+    for k in 0..=n_steps {
+        let rec = match sim.sample() {
+            Ok(r) => r,
+            Err(f) => {
+                fault = Some(f);
+                break;
+            }
+        };
+        acc.push_error(rec.t, rec.e.norm());
+        diag.push(&rec);
+        if opts.keep_series {
+            result.series.push(Row::from_record(&rec));
+        }
+        if k == n_steps {
+            break;
+        }
+        acc.push_input(rec.input.v, rec.input.omega, scn.dt);
+        if let Err(f) = sim.advance() {
+            fault = Some(f);
+            break;
+        }
+        if let Some(pb) = &pb {
+            if k % 4096 == 0 {
+                pb.set_position(k);
+            }
+        }
+    }
+    if let Some(pb) = pb {
+        pb.finish_and_clear();
+    }
+    result.simulated_s = sim.time();
+    if let Some(f) = fault {
+        result.status = f.status().into();
+        result.message = Some(f.to_string());
+        let p = sim.pose();
+        result.last_state = Some([p.x, p.y, p.theta]);
+    }
+    result.metrics = acc.finish().into();
+    if let Some(bound) = bound {
+        let violated_at = match fault.map(|f| f.reason) {
+            Some(neurotrack_core::sim::StopReason::Controller(Fault::BarrierViolated(_))) => {
+                fault.map(|f| f.t)
+            }
+            _ => None,
+        };
+        result.barrier = Some(BarrierReport {
+            initial: diag.initial,
+            max: diag.max,
+            bound,
+            violated_at,
+            max_ratio_after_0_1s: diag.max_after / bound,
+        });
+        let rms = |s: f64| (diag.n > 0).then(|| (s / diag.n as f64).sqrt());
+        result.identification = Some(IdentificationReport {
+            window: [1.0, t_end],
+            rms_delta: rms(diag.sum_delta_sq).unwrap_or(f64::NAN),
+            rms_e: rms(diag.sum_e_sq).unwrap_or(f64::NAN),
+        });
+        result.sigmoid = sim.controller.sigmoid_report();
+    }
+    result
+}
