@@ -1,0 +1,669 @@
+//! Drawing of figures onto plotters backends.
+
+use std::ops::Range;
+
+use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use crate::{
+    decimate, ensure_font_registered, Figure, LegendPos, LineStyle, Panel, PlotError, Rgb,
+};
+
+type Pt = (f64, f64);
+
+fn rgb(c: Rgb) -> RGBColor {
+    RGBColor(c.0, c.1, c.2)
+}
+
+fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
+    PlotError::Render(format!("{e:?}"))
+}
+
+fn validate(fig: &Figure) -> Result<(usize, usize), PlotError> {
+    if fig.width < 16 || fig.height < 16 {
+        return Err(PlotError::InvalidFigure(format!(
+            "figure size {}x{} is too small",
+            fig.width, fig.height
+        )));
+    }
+    let (rows, cols) = fig.grid_shape();
+    if rows * cols < fig.panels.len() {
+        return Err(PlotError::InvalidFigure(format!(
+            "{} panels do not fit a {rows}x{cols} grid",
+            fig.panels.len()
+        )));
+    }
+    Ok((rows, cols))
+}
+
+pub(crate) fn svg(fig: &Figure) -> Result<String, PlotError> {
+    ensure_font_registered()?;
+    let grid = validate(fig)?;
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (fig.width, fig.height)).into_drawing_area();
+        draw_figure(&root, fig, grid, false)?;
+        root.present().map_err(draw_err)?;
+    }
+    Ok(out)
+}
+
+pub(crate) fn png(fig: &Figure) -> Result<Vec<u8>, PlotError> {
+    use image::ImageEncoder;
+    ensure_font_registered()?;
+    let grid = validate(fig)?;
+    let (w, h) = (fig.width, fig.height);
+    let mut buf = vec![255u8; w as usize * h as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        draw_figure(&root, fig, grid, true)?;
+        root.present().map_err(draw_err)?;
+    }
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(&buf, w, h, image::ExtendedColorType::Rgb8)
+        .map_err(|e| PlotError::Encode(e.to_string()))?;
+    Ok(out)
+}
+
+fn draw_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    fig: &Figure,
+    (rows, cols): (usize, usize),
+    split_wide: bool,
+) -> Result<(), PlotError> {
+    root.fill(&WHITE).map_err(draw_err)?;
+    let (w, h) = root.dim_in_pixel();
+    let mut body = root.clone();
+    if !fig.title.is_empty() {
+        let cell = Metrics::new(w / cols.max(1) as u32, h / rows.max(1) as u32);
+        let size = cell.title * 1.25;
+        let band = (size * 1.8) as u32;
+        let (top, rest) = root.split_vertically(band);
+        let style = TextStyle::from((crate::FONT_FAMILY, size).into_font())
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Center, VPos::Center));
+        top.draw_text(&fig.title, &style, ((w / 2) as i32, (band / 2) as i32))
+            .map_err(draw_err)?;
+        body = rest;
+    }
+    let cells = body.split_evenly((rows, cols));
+    for (panel, cell) in fig.panels.iter().zip(cells.iter()) {
+        draw_panel(cell, panel, fig.max_points, split_wide)?;
+    }
+    Ok(())
+}
+
+/// Font sizes and layout metrics of one panel, scaled with its pixel size.
+struct Metrics {
+    title: f64,
+    desc: f64,
+    tick: f64,
+    legend: f64,
+    margin: u32,
+    x_label_area: u32,
+    y_label_area: u32,
+}
+
+impl Metrics {
+    fn new(w: u32, h: u32) -> Self {
+        let s = (f64::from(w.min(h)) / 380.0).clamp(0.7, 2.2);
+        let tick = 14.0 * s;
+        let desc = 16.0 * s;
+        Self {
+            title: 19.0 * s,
+            desc,
+            tick,
+            legend: 14.0 * s,
+            margin: (10.0 * s) as u32 + 4,
+            x_label_area: (tick * 1.3 + desc * 1.5) as u32,
+            y_label_area: (tick * 4.2 + desc * 1.5) as u32,
+        }
+    }
+
+    /// Sizes the Y label area for tick labels of a range (estimated from their width).
+    fn fit_y_labels(&mut self, y0: f64, y1: f64, log: bool) {
+        let labels: Vec<String> = if log {
+            let (a, b) = (y0.log10().floor() as i32, y1.log10().ceil() as i32);
+            (a..=b).map(|k| fmt_tick(10f64.powi(k))).collect()
+        } else {
+            let raw = (y1 - y0) / 6.0;
+            let p = 10f64.powf(raw.log10().floor());
+            let step = [1.0, 2.0, 5.0, 10.0]
+                .into_iter()
+                .map(|k| k * p)
+                .find(|s| *s >= raw)
+                .unwrap_or(10.0 * p);
+            let first = (y0 / step).ceil() as i64;
+            let last = (y1 / step).floor() as i64;
+            (first..=last.min(first + 50))
+                .map(|k| fmt_tick(k as f64 * step))
+                .collect()
+        };
+        let chars = labels
+            .iter()
+            .map(|l| l.chars().count())
+            .max()
+            .unwrap_or(1)
+            .min(10);
+        let tick_w = chars as f64 * 0.56 * self.tick;
+        self.y_label_area = (tick_w + 8.0 + self.desc * 1.6) as u32;
+    }
+}
+
+/// A series after masking, decimation and clipping: ready-to-draw polylines.
+struct Prepared {
+    name: String,
+    color: RGBColor,
+    style: LineStyle,
+    width: u32,
+    lines: Vec<Vec<Pt>>,
+}
+
+fn inside(p: Pt, xr: Option<(f64, f64)>, yr: Option<(f64, f64)>) -> bool {
+    xr.is_none_or(|(a, b)| p.0 >= a && p.0 <= b) && yr.is_none_or(|(a, b)| p.1 >= a && p.1 <= b)
+}
+
+fn sorted(r: Option<(f64, f64)>) -> Option<(f64, f64)> {
+    r.filter(|(a, b)| a.is_finite() && b.is_finite())
+        .map(|(a, b)| if a <= b { (a, b) } else { (b, a) })
+}
+
+/// Pads a degenerate or tight interval. `rel` is the relative padding of a proper range.
+fn pad_linear(lo: f64, hi: f64, rel: f64) -> (f64, f64) {
+    let span = hi - lo;
+    if span > f64::EPSILON * lo.abs().max(hi.abs()).max(1e-300) * 16.0 {
+        (lo - rel * span, hi + rel * span)
+    } else {
+        let d = if lo.abs() > 0.0 { lo.abs() * 0.1 } else { 1.0 };
+        (lo - d, hi + d)
+    }
+}
+
+fn pad_log(lo: f64, hi: f64, rel: f64, min_decades: f64) -> (f64, f64) {
+    let (a, b) = pad_linear(lo.log10(), hi.log10(), rel);
+    // Span at least `min_decades` (auto ranges: one, so the axis has a labelled tick).
+    let (a, b) = if b - a < min_decades.max(1e-9) {
+        let c = (a + b) / 2.0;
+        let half = min_decades.max(1e-9) / 2.0;
+        (c - half, c + half)
+    } else {
+        (a, b)
+    };
+    (10f64.powf(a), 10f64.powf(b))
+}
+
+/// Liang-Barsky clip of segment `a-b` to the rectangle; returns the clipped segment and
+/// whether each end was moved.
+fn clip_segment(a: Pt, b: Pt, xr: (f64, f64), yr: (f64, f64)) -> Option<(Pt, Pt, bool, bool)> {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let mut t0 = 0.0f64;
+    let mut t1 = 1.0f64;
+    for (p, q) in [
+        (-dx, a.0 - xr.0),
+        (dx, xr.1 - a.0),
+        (-dy, a.1 - yr.0),
+        (dy, yr.1 - a.1),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+            if t0 > t1 {
+                return None;
+            }
+        }
+    }
+    let at = |t: f64| (a.0 + t * dx, a.1 + t * dy);
+    let c = if t0 > 0.0 { at(t0) } else { a };
+    let d = if t1 < 1.0 { at(t1) } else { b };
+    Some((c, d, t0 > 0.0, t1 < 1.0))
+}
+
+fn clip_polyline(line: &[Pt], xr: (f64, f64), yr: (f64, f64), out: &mut Vec<Vec<Pt>>) {
+    if line.len() == 1 {
+        if inside(line[0], Some(xr), Some(yr)) {
+            out.push(line.to_vec());
+        }
+        return;
+    }
+    let mut cur: Vec<Pt> = Vec::new();
+    for seg in line.windows(2) {
+        match clip_segment(seg[0], seg[1], xr, yr) {
+            None => {
+                if !cur.is_empty() {
+                    out.push(std::mem::take(&mut cur));
+                }
+            }
+            Some((c, d, moved_a, moved_b)) => {
+                if moved_a && !cur.is_empty() {
+                    out.push(std::mem::take(&mut cur));
+                }
+                if cur.is_empty() {
+                    cur.push(c);
+                }
+                cur.push(d);
+                if moved_b {
+                    out.push(std::mem::take(&mut cur));
+                }
+            }
+        }
+    }
+    if !cur.is_empty() {
+        out.push(cur);
+    }
+}
+
+/// Per-series preprocessing before decimation: truncates to a common length, turns
+/// log-invisible values into gaps and blanks samples far outside explicit ranges.
+fn prepare_series(
+    s: &crate::Series,
+    panel: &Panel,
+    xr: Option<(f64, f64)>,
+    yr: Option<(f64, f64)>,
+) -> (Vec<f64>, Vec<f64>) {
+    let n = s.x.len().min(s.y.len());
+    let x = s.x[..n].to_vec();
+    let mut y = s.y[..n].to_vec();
+    if panel.y_log {
+        for v in &mut y {
+            if *v <= 0.0 {
+                *v = f64::NAN;
+            }
+        }
+    }
+    // Drop samples far outside explicit ranges (keep one neighbour for the clip) so the
+    // drawing budget is spent on the visible window.
+    if (xr.is_some() || yr.is_some()) && n > 0 {
+        let vis: Vec<bool> = (0..n).map(|i| inside((x[i], y[i]), xr, yr)).collect();
+        let mut y2 = y.clone();
+        for i in 0..n {
+            let near = vis[i] || (i > 0 && vis[i - 1]) || (i + 1 < n && vis[i + 1]);
+            if !near {
+                y2[i] = f64::NAN;
+            }
+        }
+        y = y2;
+    }
+    (x, y)
+}
+
+fn split_finite(x: &[f64], y: &[f64]) -> Vec<Vec<Pt>> {
+    let mut lines = Vec::new();
+    let mut cur: Vec<Pt> = Vec::new();
+    for (&a, &b) in x.iter().zip(y) {
+        if a.is_finite() && b.is_finite() {
+            cur.push((a, b));
+        } else if !cur.is_empty() {
+            lines.push(std::mem::take(&mut cur));
+        }
+    }
+    if !cur.is_empty() {
+        lines.push(cur);
+    }
+    lines
+}
+
+fn fmt_tick(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return if v.is_finite() {
+            "0".into()
+        } else {
+            String::new()
+        };
+    }
+    let a = v.abs();
+    if !(1e-3..1e5).contains(&a) {
+        let s = format!("{v:.1e}");
+        // "1.0e-5" -> "1e-5"
+        return s.replace(".0e", "e");
+    }
+    let digits = if a >= 100.0 {
+        0
+    } else {
+        (3 - a.log10().floor() as i32).clamp(0, 6) as usize
+    };
+    let s = format!("{v:.digits$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    };
+    if s == "-0" {
+        "0".into()
+    } else {
+        s
+    }
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    max_points: usize,
+    split_wide: bool,
+) -> Result<(), PlotError> {
+    let (w, h) = area.dim_in_pixel();
+    let mut m = Metrics::new(w, h);
+
+    let mut chart_area = area.clone();
+    if !panel.title.is_empty() {
+        let band = (m.title * 1.5) as u32;
+        let (top, rest) = area.split_vertically(band.min(h / 2));
+        let style = TextStyle::from((crate::FONT_FAMILY, m.title).into_font())
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Center, VPos::Center));
+        top.draw_text(&panel.title, &style, ((w / 2) as i32, (band / 2) as i32))
+            .map_err(draw_err)?;
+        chart_area = rest;
+    }
+
+    // Explicit ranges (sanitised).
+    let xr_fixed = sorted(panel.x_range);
+    let mut yr_fixed = sorted(panel.y_range);
+    if panel.y_log {
+        yr_fixed = yr_fixed.filter(|&(a, _)| a > 0.0);
+    }
+
+    // Mask, window and bound the data.
+    let raw: Vec<(Vec<f64>, Vec<f64>)> = panel
+        .series
+        .iter()
+        .map(|s| prepare_series(s, panel, xr_fixed, yr_fixed))
+        .collect();
+    let (mut xmin, mut xmax, mut ymin, mut ymax) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for (x, y) in &raw {
+        for (&a, &b) in x.iter().zip(y) {
+            if a.is_finite() && b.is_finite() {
+                xmin = xmin.min(a);
+                xmax = xmax.max(a);
+                ymin = ymin.min(b);
+                ymax = ymax.max(b);
+            }
+        }
+    }
+    for (v, _, _) in &panel.hlines {
+        if v.is_finite() && (!panel.y_log || *v > 0.0) {
+            ymin = ymin.min(*v);
+            ymax = ymax.max(*v);
+        }
+    }
+    let has_x = xmin <= xmax;
+    let has_y = ymin <= ymax;
+    let aspect = panel.equal_aspect && !panel.y_log;
+    let (mut x0, mut x1) = match xr_fixed {
+        Some(r) => pad_linear(r.0, r.1, 0.0),
+        None if has_x => pad_linear(xmin, xmax, if aspect { 0.05 } else { 0.0 }),
+        None => (0.0, 1.0),
+    };
+    let (mut y0, mut y1) = match (yr_fixed, panel.y_log) {
+        (Some(r), false) => pad_linear(r.0, r.1, 0.0),
+        (Some(r), true) => pad_log(r.0, r.1, 0.0, 0.0),
+        (None, false) if has_y => pad_linear(ymin, ymax, 0.05),
+        (None, true) if has_y => pad_log(ymin, ymax, 0.05, 1.0),
+        (None, false) => (0.0, 1.0),
+        (None, true) => (0.1, 10.0),
+    };
+    m.fit_y_labels(y0, y1, panel.y_log);
+    let (cw, ch) = chart_area.dim_in_pixel();
+    let plot_w = f64::from(cw.saturating_sub(2 * m.margin + m.y_label_area).max(1));
+    let plot_h = f64::from(ch.saturating_sub(2 * m.margin + m.x_label_area).max(1));
+    if aspect {
+        // Widen one axis so that one data unit has the same pixel length on both.
+        let sx = plot_w / (x1 - x0);
+        let sy = plot_h / (y1 - y0);
+        if sx > sy {
+            let half = plot_w / sy / 2.0;
+            let c = (x0 + x1) / 2.0;
+            (x0, x1) = (c - half, c + half);
+        } else {
+            let half = plot_h / sx / 2.0;
+            let c = (y0 + y1) / 2.0;
+            (y0, y1) = (c - half, c + half);
+        }
+    }
+
+    // Decimate, split at gaps, clip to explicit ranges.
+    let clip = xr_fixed.is_some() || yr_fixed.is_some();
+    let tf = |v: f64| if panel.y_log { v.log10() } else { v };
+    let itf = |v: f64| if panel.y_log { 10f64.powf(v) } else { v };
+    let prepared: Vec<Prepared> = panel
+        .series
+        .iter()
+        .zip(raw)
+        .map(|(s, (x, y))| {
+            let (dx, dy) = decimate(&x, &y, max_points);
+            let mut lines = split_finite(&dx, &dy);
+            if clip {
+                let mut out = Vec::with_capacity(lines.len());
+                for l in &lines {
+                    let t: Vec<Pt> = l.iter().map(|&(a, b)| (a, tf(b))).collect();
+                    clip_polyline(&t, (x0, x1), (tf(y0), tf(y1)), &mut out);
+                }
+                for l in &mut out {
+                    for p in l.iter_mut() {
+                        p.1 = itf(p.1);
+                    }
+                }
+                lines = out;
+            }
+            Prepared {
+                name: s.name.clone(),
+                color: rgb(s.color),
+                style: s.style,
+                width: s.width.max(1),
+                lines,
+            }
+        })
+        .collect();
+
+    let hlines: Vec<Prepared> = panel
+        .hlines
+        .iter()
+        .map(|(v, label, c)| {
+            let ok = v.is_finite() && (!panel.y_log || *v > 0.0) && *v >= y0 && *v <= y1;
+            Prepared {
+                name: label.clone(),
+                color: rgb(*c),
+                style: LineStyle::Dashed,
+                width: 2,
+                lines: if ok {
+                    vec![vec![(x0, *v), (x1, *v)]]
+                } else {
+                    vec![]
+                },
+            }
+        })
+        .collect();
+
+    let layout = ChartLayout {
+        area: &chart_area,
+        panel,
+        m: &m,
+        x: x0..x1,
+        split_wide,
+        ticks: (
+            (plot_w / 90.0).clamp(3.0, 12.0) as usize,
+            (plot_h / 45.0).clamp(3.0, 12.0) as usize,
+        ),
+    };
+    if panel.y_log {
+        draw_chart(&layout, (y0..y1).log_scale(), &prepared, &hlines)
+    } else {
+        draw_chart(&layout, y0..y1, &prepared, &hlines)
+    }
+}
+
+struct ChartLayout<'a, DB: DrawingBackend> {
+    area: &'a DrawingArea<DB, Shift>,
+    panel: &'a Panel,
+    m: &'a Metrics,
+    x: Range<f64>,
+    /// Draw wide solid polylines segment by segment. plotters fills a wide path as one
+    /// polygon on raster backends, which leaves holes in self-overlapping zigzags
+    /// (chattering); separate segments avoid that. SVG strokes paths natively.
+    split_wide: bool,
+    ticks: (usize, usize),
+}
+
+fn draw_chart<DB, Y>(
+    l: &ChartLayout<'_, DB>,
+    y_spec: Y,
+    series: &[Prepared],
+    hlines: &[Prepared],
+) -> Result<(), PlotError>
+where
+    DB: DrawingBackend,
+    Y: AsRangedCoord<Value = f64>,
+    Y::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let m = l.m;
+    let mut chart = ChartBuilder::on(l.area)
+        .margin(m.margin)
+        .x_label_area_size(m.x_label_area)
+        .y_label_area_size(m.y_label_area)
+        .build_cartesian_2d(l.x.clone(), y_spec)
+        .map_err(draw_err)?;
+
+    let tick_font = (crate::FONT_FAMILY, m.tick).into_font().color(&BLACK);
+    let desc_font = (crate::FONT_FAMILY, m.desc).into_font().color(&BLACK);
+    let fmt = |v: &f64| fmt_tick(*v);
+    chart
+        .configure_mesh()
+        .x_desc(l.panel.x_label.as_str())
+        .y_desc(l.panel.y_label.as_str())
+        .label_style(tick_font)
+        .axis_desc_style(desc_font)
+        .x_labels(l.ticks.0)
+        .y_labels(l.ticks.1)
+        .x_label_formatter(&fmt)
+        .y_label_formatter(&fmt)
+        .bold_line_style(RGBColor(215, 215, 215))
+        .light_line_style(RGBColor(240, 240, 240))
+        .axis_style(BLACK)
+        .draw()
+        .map_err(draw_err)?;
+
+    let unit = (m.legend * 1.6) as i32;
+    for s in hlines.iter().chain(series) {
+        let shape = ShapeStyle {
+            color: s.color.to_rgba(),
+            filled: false,
+            stroke_width: s.width,
+        };
+        let labelled = !s.name.is_empty();
+        let color = s.color;
+        let lw = s.width.clamp(1, 4);
+        let style = s.style;
+        let legend = move |(x, y): (i32, i32)| {
+            let st = ShapeStyle {
+                color: color.to_rgba(),
+                filled: false,
+                stroke_width: lw,
+            };
+            let dashes: &[(i32, i32)] = match style {
+                LineStyle::Solid => &[(0, 22)],
+                LineStyle::Dashed => &[(0, 8), (13, 21)],
+                LineStyle::Dotted => &[(0, 2), (5, 7), (10, 12), (15, 17), (20, 22)],
+            };
+            let scale = |v: i32| v * unit / 22;
+            let seg = |k: usize| match dashes.get(k) {
+                Some(&(a, b)) => PathElement::new(vec![(scale(a), 0), (scale(b), 0)], st),
+                None => PathElement::new(vec![], st),
+            };
+            EmptyElement::at((x, y)) + seg(0) + seg(1) + seg(2) + seg(3) + seg(4)
+        };
+        if s.lines.is_empty() {
+            // Keep empty series in the legend.
+            let anno = chart
+                .draw_series(std::iter::empty::<Circle<Pt, u32>>())
+                .map_err(draw_err)?;
+            if labelled {
+                anno.label(s.name.as_str()).legend(legend);
+            }
+            continue;
+        }
+        for (k, line) in s.lines.iter().enumerate() {
+            let anno = if line.len() == 1 {
+                chart.draw_series(std::iter::once(Circle::new(
+                    line[0],
+                    s.width.max(2),
+                    shape.filled(),
+                )))
+            } else {
+                let pts = line.iter().copied();
+                let w = s.width.max(2);
+                match s.style {
+                    LineStyle::Solid if l.split_wide && shape.stroke_width > 1 => chart
+                        .draw_series(
+                            line.windows(2)
+                                .map(|seg| PathElement::new(vec![seg[0], seg[1]], shape)),
+                        ),
+                    LineStyle::Solid => chart.draw_series(LineSeries::new(pts, shape)),
+                    LineStyle::Dashed => {
+                        chart.draw_series(DashedLineSeries::new(pts, 4 * w, 3 * w, shape))
+                    }
+                    LineStyle::Dotted => {
+                        chart.draw_series(DashedLineSeries::new(pts, w, 2 * w, shape))
+                    }
+                }
+            }
+            .map_err(draw_err)?;
+            if k == 0 && labelled {
+                anno.label(s.name.as_str()).legend(legend);
+            }
+        }
+    }
+
+    // Frame around the plotting area.
+    let (xa, xb) = (l.x.start, l.x.end);
+    let yr = chart.y_range();
+    chart
+        .plotting_area()
+        .draw(&PathElement::new(
+            vec![
+                (xa, yr.start),
+                (xb, yr.start),
+                (xb, yr.end),
+                (xa, yr.end),
+                (xa, yr.start),
+            ],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(draw_err)?;
+
+    let pos = match l.panel.legend {
+        LegendPos::UpperRight => SeriesLabelPosition::UpperRight,
+        LegendPos::UpperLeft => SeriesLabelPosition::UpperLeft,
+        LegendPos::LowerRight => SeriesLabelPosition::LowerRight,
+        LegendPos::LowerLeft => SeriesLabelPosition::LowerLeft,
+        LegendPos::None => return Ok(()),
+    };
+    let any_label = hlines.iter().chain(series).any(|s| !s.name.is_empty());
+    if any_label {
+        chart
+            .configure_series_labels()
+            .position(pos)
+            .margin(m.margin)
+            .legend_area_size(unit + 6)
+            .label_font((crate::FONT_FAMILY, m.legend).into_font().color(&BLACK))
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(170, 170, 170))
+            .draw()
+            .map_err(draw_err)?;
+    }
+    Ok(())
+}
