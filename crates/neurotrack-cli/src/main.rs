@@ -61,6 +61,18 @@ enum Command {
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
+    /// Reproduce the paper: runs, Figures 2-7, metrics.json, metrics.md and report.html.
+    Paper {
+        /// Output folder.
+        #[arg(long, default_value = "paper-out")]
+        out: PathBuf,
+        /// Override the horizon, s (the paper: 60).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Overwrite a folder that holds files not written by neurotrack.
+        #[arg(long)]
+        force: bool,
+    },
     /// List the embedded presets and controllers, or print one preset as TOML.
     Presets {
         /// Print this preset as a complete TOML scenario.
@@ -133,6 +145,37 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             } else {
                 ExitCode::from(4)
             })
+        }
+        Command::Paper {
+            out,
+            duration,
+            force,
+        } => {
+            let opts = neurotrack::paper::PaperOptions {
+                duration,
+                force,
+                progress: true,
+            };
+            let started = std::time::Instant::now();
+            let outcome = neurotrack::paper::reproduce(&out, &opts, None)?;
+            for r in &outcome.runs {
+                let rms = r
+                    .run
+                    .metrics
+                    .rms_e
+                    .map_or("-".into(), |v| format!("{v:.4e}"));
+                println!("{:<20} status {:<17} rms_e {rms}", r.label, r.run.status);
+            }
+            println!("findings:");
+            for f in &outcome.findings {
+                println!("- {f}");
+            }
+            println!(
+                "wrote {}/report.html, metrics.json, metrics.md and fig2-fig7 (.svg, .png) in {:.2} s",
+                out.display(),
+                started.elapsed().as_secs_f64()
+            );
+            Ok(ExitCode::SUCCESS)
         }
         Command::Presets { show } => {
             if let Some(name) = show {

@@ -14,7 +14,10 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod error;
+pub mod figures;
 pub mod output;
+pub mod paper;
+pub mod report;
 pub mod runner;
 pub mod scenario;
 
