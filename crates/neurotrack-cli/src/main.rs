@@ -110,14 +110,14 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             }
             let name = controller.unwrap_or_else(|| scn.controller.clone());
             let checked = scn.check()?;
-            for w in &checked.warnings {
-                eprintln!("warning: {w}");
-            }
             let opts = RunOptions {
                 keep_series: true,
                 progress: true,
             };
             let result = neurotrack::runner::run_checked(&scn, &checked, &name, opts)?;
+            for w in &result.warnings {
+                eprintln!("warning: {w}");
+            }
             neurotrack::output::write_run(&out, &result)?;
             let m = &result.metrics;
             let fmt = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.4e}"));

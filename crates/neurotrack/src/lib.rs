@@ -20,6 +20,7 @@ pub mod paper;
 pub mod report;
 pub mod runner;
 pub mod scenario;
+pub mod spline;
 
 pub use error::{Error, Result};
 pub use runner::{run, RunOptions, RunResult};

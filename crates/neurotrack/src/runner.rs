@@ -335,8 +335,10 @@ pub fn run_checked(
     let c = &scn.controllers;
     Ok(match controller {
         "dnn-ism" | "dnn-ism-bl" | "ism" => {
-            let ctl = scn.dnn_ism(controller, checked)?;
-            simulate(scn, checked, controller, ctl, opts)
+            let (ctl, warnings) = scn.dnn_ism(controller, checked)?;
+            let mut r = simulate(scn, checked, controller, ctl, opts);
+            r.warnings.extend(warnings);
+            r
         }
         "c30" => simulate(
             scn,
@@ -425,7 +427,8 @@ pub fn simulate<C: Controller + Reporting>(
         series: Vec::new(),
     };
     let bound = ctl.barrier_bound();
-    let mut sim = match Simulator::new(scn.path(), ctl, cfg) {
+    let path = scn.path().expect("validated by check()");
+    let mut sim = match Simulator::new(path, ctl, cfg) {
         Ok(s) => s,
         Err(f) => {
             result.status = f.status().into();

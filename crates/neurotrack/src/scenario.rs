@@ -5,6 +5,7 @@
 //! are merged over it (deep merge), so a variation states only what changes.
 
 use crate::error::{Error, Result};
+use crate::spline::{RefPath, WaypointSpline};
 use nalgebra::{Matrix2, Matrix2x3, Matrix3, Vector2, Vector3};
 use neurotrack_core::disturbance::{Disturbance, PiecewiseNoise, Sine, SlipBursts, MAX_SINES};
 use neurotrack_core::prelude::*;
@@ -12,6 +13,7 @@ use neurotrack_core::reference::{scan_velocities, Curve};
 use neurotrack_core::sigmoid::{SigmoidEntry, Singularity};
 use neurotrack_core::sim::MeasurementNoise;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// The embedded presets: `(name, TOML text)`.
 pub const PRESETS: &[(&str, &str)] = &[
@@ -20,6 +22,12 @@ pub const PRESETS: &[(&str, &str)] = &[
         "paper-as-printed",
         include_str!("../presets/paper-as-printed.toml"),
     ),
+    ("circle", include_str!("../presets/circle.toml")),
+    ("figure-eight", include_str!("../presets/figure-eight.toml")),
+    ("line", include_str!("../presets/line.toml")),
+    ("slip", include_str!("../presets/slip.toml")),
+    ("noisy", include_str!("../presets/noisy.toml")),
+    ("waypoints", include_str!("../presets/waypoints.toml")),
 ];
 
 /// A complete scenario: reference, disturbances, initial pose, horizon and controllers.
@@ -123,6 +131,13 @@ pub enum ReferenceCfg {
         #[serde(default)]
         heading: f64,
     },
+    /// A natural cubic spline (C2) through waypoints, travelled at `speed`.
+    Waypoints {
+        /// The waypoints `[x, y]`, m (at least 3).
+        points: Vec<[f64; 2]>,
+        /// Speed along the chord-length parameter, m/s.
+        speed: f64,
+    },
     /// `y = A sin(k x)` travelled at `x' = speed_x`.
     Sine {
         /// Amplitude `A`, m.
@@ -196,6 +211,31 @@ pub struct ChannelCfg {
     /// Slip bursts.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bursts: Option<BurstsCfg>,
+    /// Band-limited noise: expanded into random sinusoids added to `sines`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub band_limited: Option<BandLimitedCfg>,
+}
+
+/// Band-limited random noise: `n` sinusoids of amplitude `amplitude / n` with frequencies
+/// uniform in `(0, max_freq]` and phases uniform in `[0, 2 pi)`, drawn from `seed`. Its bound is
+/// `amplitude`.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BandLimitedCfg {
+    /// Bound of the noise.
+    pub amplitude: f64,
+    /// Highest angular frequency, rad/s.
+    pub max_freq: f64,
+    /// Number of sinusoids (together with `sines`, at most 8).
+    #[serde(default = "default_band_n")]
+    pub n: usize,
+    /// Seed.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+fn default_band_n() -> usize {
+    4
 }
 
 /// The two disturbance channels.
@@ -444,9 +484,9 @@ pub struct DnnCfg {
     /// Seed of the initial weights.
     #[serde(default)]
     pub w_init_seed: u64,
-    /// Initial estimate `e_hat(0)`.
+    /// Initial estimate `e_hat(0)`: a vector, or `"measured"` for `e_hat(0) = e(0)`.
     #[serde(default)]
-    pub e_hat0: [f64; 3],
+    pub e_hat0: EHat0Cfg,
     /// Accept sigmoids with poles (a warning instead of an error).
     #[serde(default)]
     pub allow_sigmoid_poles: bool,
@@ -457,6 +497,30 @@ pub struct DnnCfg {
     pub sigma1: SigmoidCfg,
     /// `sigma2`.
     pub sigma2: SigmoidCfg,
+}
+
+/// The identifier's initial state.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum EHat0Cfg {
+    /// An explicit vector (the paper: 0).
+    Vector([f64; 3]),
+    /// `"measured"`: start at the measured error, `Delta(0) = 0`.
+    Named(EHat0Named),
+}
+
+/// Named initial states of the identifier.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum EHat0Named {
+    /// `e_hat(0) = e(0)`.
+    Measured,
+}
+
+impl Default for EHat0Cfg {
+    fn default() -> Self {
+        EHat0Cfg::Vector([0.0; 3])
+    }
 }
 
 fn default_w_range() -> [f64; 2] {
@@ -570,7 +634,12 @@ pub fn max_real_eigenvalue(a: &Matrix3<f64>) -> f64 {
 fn merge(base: &mut toml::Table, over: toml::Table) {
     for (k, v) in over {
         match (base.get_mut(&k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            // A table that changes its `kind` (e.g. the reference) is replaced, not merged.
+            (Some(toml::Value::Table(b)), toml::Value::Table(o))
+                if o.get("kind").is_none() || o.get("kind") == b.get("kind") =>
+            {
+                merge(b, o)
+            }
             (_, v) => {
                 base.insert(k, v);
             }
@@ -656,7 +725,17 @@ pub struct Checked {
 impl Scenario {
     /// Parse a scenario from TOML text (`what` names the source in messages), resolving `base`.
     pub fn from_toml_str(text: &str, what: &str) -> Result<Self> {
-        let table = resolve(parse_table(text, what)?, what, 0)?;
+        Self::from_table(Self::resolved_table(text, what)?, what)
+    }
+
+    /// Parse TOML text into a table with `base` resolved (presets merged in), not yet checked.
+    /// Sweeps edit this table before turning it into a scenario with [`Self::from_table`].
+    pub fn resolved_table(text: &str, what: &str) -> Result<toml::Table> {
+        resolve(parse_table(text, what)?, what, 0)
+    }
+
+    /// A scenario from a resolved TOML table (no `base` key).
+    pub fn from_table(table: toml::Table, what: &str) -> Result<Self> {
         let value = toml::Value::Table(table);
         check_finite(&value, "")?;
         value.try_into().map_err(|e: toml::de::Error| Error::Parse {
@@ -681,9 +760,25 @@ impl Scenario {
         toml::to_string_pretty(self).unwrap_or_else(|e| format!("# cannot serialise: {e}\n"))
     }
 
-    /// The reference as a core curve.
-    pub fn path(&self) -> Curve {
+    /// The reference.
+    pub fn path(&self) -> Result<RefPath> {
+        Ok(match &self.reference {
+            ReferenceCfg::Waypoints { points, speed } => {
+                RefPath::Spline(Arc::new(WaypointSpline::new(points, *speed)?))
+            }
+            _ => RefPath::Curve(self.curve()),
+        })
+    }
+
+    /// The reference as a core curve (waypoint paths are not curves: a line is returned for
+    /// them; use [`Self::path`]).
+    fn curve(&self) -> Curve {
         match &self.reference {
+            ReferenceCfg::Waypoints { .. } => Curve::Line(Line {
+                start: Vector2::zeros(),
+                speed: 1.0,
+                heading: 0.0,
+            }),
             ReferenceCfg::Lissajous {
                 w0,
                 a_x,
@@ -744,6 +839,31 @@ impl Scenario {
                 phase: s.phase,
             });
         }
+        if let Some(bl) = cfg.band_limited {
+            use rand::{Rng, SeedableRng};
+            if bl.n == 0 || cfg.sines.len() + bl.n > MAX_SINES {
+                return Err(err(
+                    &format!("{field}.band_limited.n"),
+                    format!("must be >= 1, and sines + n at most {MAX_SINES}"),
+                ));
+            }
+            if !(bl.max_freq > 0.0) || !(bl.amplitude >= 0.0) {
+                return Err(err(
+                    &format!("{field}.band_limited"),
+                    "needs max_freq > 0 and amplitude >= 0",
+                ));
+            }
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(bl.seed);
+            for _ in 0..bl.n {
+                let freq = bl.max_freq * (1.0 - rng.random::<f64>());
+                let phase = 2.0 * std::f64::consts::PI * rng.random::<f64>();
+                d.push_sine(Sine {
+                    amp: bl.amplitude / bl.n as f64,
+                    freq,
+                    phase,
+                });
+            }
+        }
         if let Some(n) = cfg.noise {
             if !(n.hold > 0.0) {
                 return Err(err(&format!("{field}.noise.hold"), "must be > 0"));
@@ -798,9 +918,10 @@ impl Scenario {
     }
 
     /// Validate against the paper's assumptions and the simulator's rules; every violation names
-    /// its field and rule.
+    /// its field and rule. The DNN + ISM parameters are validated when that controller is built
+    /// ([`Self::dnn_ism`]), so that a run of another controller does not depend on them.
     pub fn check(&self) -> Result<Checked> {
-        let mut warnings = Vec::new();
+        let warnings = Vec::new();
         if !(self.duration > 0.0) {
             return Err(err("duration", "must be > 0"));
         }
@@ -847,7 +968,21 @@ impl Scenario {
                 .map_err(|v| err(field, format!("{v} (Assumption 1, eq. (2))")))?;
         }
         // Assumption 2: 0 < v_min <= v_d(t) over the horizon.
-        let path = self.path();
+        let path = self.path()?;
+        if let RefPath::Spline(sp) = &path {
+            if sp.end_time() < self.duration {
+                return Err(err(
+                    "reference.points",
+                    format!(
+                        "the waypoint path ends at t = {:.3} s (length {:.3} m at {} m/s), before duration = {} s",
+                        sp.end_time(),
+                        sp.length(),
+                        self.reference_speed(),
+                        self.duration
+                    ),
+                ));
+            }
+        }
         let scan_step = self.dt.min(0.01);
         let (vmin, tmin, vmax, wmax) = scan_velocities(&path, self.duration, scan_step);
         if !(vmin > 1e-9) {
@@ -890,7 +1025,6 @@ impl Scenario {
         if !(c.super_twisting.k_lin >= 0.0) {
             return Err(err("controllers.super_twisting.k_lin", "must be >= 0"));
         }
-        self.check_dnn_ism(&mut warnings)?;
         Ok(Checked {
             warnings,
             d_bounds,
@@ -983,7 +1117,7 @@ impl Scenario {
         // Initial barrier: Delta(0)^T P Delta(0) < Delta^+.
         let p = scalar_or_matrix::<3>("p", &d.p)?;
         let e0 = self.initial_error();
-        let delta0 = Vector3::from(d.e_hat0) - e0;
+        let delta0 = self.e_hat0() - e0;
         let v0 = delta0.dot(&(p * delta0));
         if !(v0 < d.delta_bar) {
             return Err(err(
@@ -997,9 +1131,26 @@ impl Scenario {
         Ok(())
     }
 
+    fn reference_speed(&self) -> f64 {
+        match &self.reference {
+            ReferenceCfg::Waypoints { speed, .. } => *speed,
+            _ => f64::NAN,
+        }
+    }
+
+    /// The identifier's initial state `e_hat(0)`.
+    pub fn e_hat0(&self) -> Vector3<f64> {
+        match &self.controllers.dnn_ism.dnn.e_hat0 {
+            EHat0Cfg::Vector(v) => Vector3::from(*v),
+            EHat0Cfg::Named(EHat0Named::Measured) => self.initial_error(),
+        }
+    }
+
     /// The tracking error (4) at `t = 0`.
     pub fn initial_error(&self) -> Vector3<f64> {
-        let path = self.path();
+        let Ok(path) = self.path() else {
+            return Vector3::repeat(f64::NAN);
+        };
         let r = neurotrack_core::reference::sample(&path, 0.0, path.theta_d0());
         let p = &self.initial_pose;
         neurotrack_core::error::tracking_error(&Pose::new(p.x, p.y, p.theta), &r)
@@ -1062,8 +1213,11 @@ impl Scenario {
         (dabs * (wmax * wmax + vmax * vmax).sqrt() + c.gamma) / (1.0 + dmin)
     }
 
-    /// Build the DNN + ISM controller for one of its names (`dnn-ism`, `dnn-ism-bl`, `ism`).
-    pub fn dnn_ism(&self, name: &str, checked: &Checked) -> Result<DnnIsm> {
+    /// Validate and build the DNN + ISM controller for one of its names (`dnn-ism`,
+    /// `dnn-ism-bl`, `ism`); returns it with the validation warnings.
+    pub fn dnn_ism(&self, name: &str, checked: &Checked) -> Result<(DnnIsm, Vec<String>)> {
+        let mut warnings = Vec::new();
+        self.check_dnn_ism(&mut warnings)?;
         let c = &self.controllers.dnn_ism;
         let d = &c.dnn;
         let (sigma1, sigma2) = self.sigmoids()?;
@@ -1107,8 +1261,8 @@ impl Scenario {
         let (w1, w2) = initial_weights(d);
         let k = Matrix2x3::from_fn(|i, j| c.k[i][j]);
         let mut ctl = DnnIsm::new(id, k, self.rho(checked), opts, w1, w2);
-        ctl.e_hat_0 = Vector3::from(d.e_hat0);
-        Ok(ctl)
+        ctl.e_hat_0 = self.e_hat0();
+        Ok((ctl, warnings))
     }
 }
 
