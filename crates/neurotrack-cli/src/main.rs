@@ -73,6 +73,23 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Run one scenario with several controllers: metrics.json, metrics.md and overlay figures.
+    Compare {
+        #[command(flatten)]
+        source: Source,
+        /// Comma-separated controller names (default: all).
+        #[arg(long, value_delimiter = ',')]
+        controllers: Option<Vec<String>>,
+        /// Override the horizon, s.
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Output folder.
+        #[arg(long, default_value = "compare-out")]
+        out: PathBuf,
+        /// Overwrite a folder that holds files not written by neurotrack.
+        #[arg(long)]
+        force: bool,
+    },
     /// List the embedded presets and controllers, or print one preset as TOML.
     Presets {
         /// Print this preset as a complete TOML scenario.
@@ -174,6 +191,36 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
                 "wrote {}/report.html, metrics.json, metrics.md and fig2-fig7 (.svg, .png) in {:.2} s",
                 out.display(),
                 started.elapsed().as_secs_f64()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Compare {
+            source,
+            controllers,
+            duration,
+            out,
+            force,
+        } => {
+            let mut scn = source.load()?;
+            if let Some(d) = duration {
+                scn.duration = d;
+            }
+            let names = controllers.unwrap_or_else(neurotrack::compare::default_controllers);
+            let runs = neurotrack::compare::compare(&scn, &names, &out, force)?;
+            for r in &runs {
+                let rms = r.metrics.rms_e.map_or("-".into(), |v| format!("{v:.4e}"));
+                let tv = r
+                    .metrics
+                    .tv_omega_per_s
+                    .map_or("-".into(), |v| format!("{v:.3e}"));
+                println!(
+                    "{:<16} status {:<17} rms_e {rms:<11} tv_omega_per_s {tv}",
+                    r.controller, r.status
+                );
+            }
+            println!(
+                "wrote {}/metrics.json, metrics.md and compare_*.svg/png",
+                out.display()
             );
             Ok(ExitCode::SUCCESS)
         }

@@ -13,6 +13,7 @@
 #![warn(missing_docs)]
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod compare;
 pub mod error;
 pub mod figures;
 pub mod output;
