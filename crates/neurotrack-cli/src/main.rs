@@ -60,6 +60,18 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        /// Take the nominal gain K from an LMI design: `auto` (design now) or a design JSON file
+        /// written by `neurotrack design --json`.
+        #[arg(long)]
+        design: Option<String>,
+    },
+    /// Solve the LMIs of a scenario: P from inequality (15) and K from Theorem 2, certified.
+    Design {
+        #[command(flatten)]
+        source: Source,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
     },
     /// Reproduce the paper: runs, Figures 2-7, metrics.json, metrics.md and report.html.
     Paper {
@@ -117,8 +129,28 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             duration,
             dt,
             out,
+            design,
         } => {
             let mut scn = source.load()?;
+            match design.as_deref() {
+                None => {}
+                Some("auto") => {
+                    let d = neurotrack::design::design(&scn)?;
+                    let k = d.k.ok_or_else(|| {
+                        Error::Design(d.failure.clone().unwrap_or_else(|| "no K designed".into()))
+                    })?;
+                    eprintln!(
+                        "using the designed K = [[{:.4}, {:.4}, {:.4}], [{:.4}, {:.4}, {:.4}]] (u0 = K e)",
+                        k[(0, 0)], k[(0, 1)], k[(0, 2)], k[(1, 0)], k[(1, 1)], k[(1, 2)]
+                    );
+                    neurotrack::design::apply_k(&mut scn, &k);
+                }
+                Some(file) => {
+                    let text = std::fs::read_to_string(file).map_err(|e| Error::io(file, e))?;
+                    let k = neurotrack::design::k_from_json(&text, file)?;
+                    neurotrack::design::apply_k(&mut scn, &k);
+                }
+            }
             if let Some(d) = duration {
                 scn.duration = d;
             }
@@ -174,7 +206,9 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
                 progress: true,
             };
             let started = std::time::Instant::now();
-            let outcome = neurotrack::paper::reproduce(&out, &opts, None)?;
+            let design = neurotrack::design::design(&neurotrack::Scenario::preset("paper")?)?;
+            let outcome =
+                neurotrack::paper::reproduce(&out, &opts, Some(neurotrack::design::html(&design)))?;
             for r in &outcome.runs {
                 let rms = r
                     .run
@@ -222,6 +256,29 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
                 "wrote {}/metrics.json, metrics.md and compare_*.svg/png",
                 out.display()
             );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Design { source, json } => {
+            let scn = source.load()?;
+            let d = neurotrack::design::design(&scn)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&d.json).unwrap_or_default()
+                );
+            } else {
+                for n in &d.notes {
+                    println!("note: {n}");
+                }
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&d.json).unwrap_or_default()
+                );
+            }
+            if let Some(f) = &d.failure {
+                eprintln!("error: {f}");
+                return Ok(ExitCode::from(Error::Design(f.clone()).exit_code() as u8));
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Presets { show } => {

@@ -124,7 +124,8 @@ impl DnnParams {
     /// `W2' = -alpha W2 - K2 B^T P Delta sigma2^T(e) / Gamma`,
     /// `Gamma = Delta^+ - Delta^T P Delta`, `Delta = e_hat - e`.
     ///
-    /// Never divides by a non-positive `Gamma`: returns [`BarrierCrossed`] instead.
+    /// Never divides by a non-positive `Gamma`: with adaptive weights it returns
+    /// [`BarrierCrossed`] instead. With frozen or no weights `Gamma` is not used (nor enforced).
     #[inline]
     pub fn rate(
         &self,
@@ -137,7 +138,8 @@ impl DnnParams {
         let p_delta = self.p * delta;
         let value = delta.dot(&p_delta);
         let gamma = self.delta_bar - value;
-        if !(gamma > 0.0) {
+        // The barrier constrains the learning laws; without learning nothing divides by Gamma.
+        if self.weights == WeightMode::Adaptive && !(gamma > 0.0) {
             return Err(BarrierCrossed {
                 value,
                 bound: self.delta_bar,

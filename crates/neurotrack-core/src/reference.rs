@@ -221,6 +221,10 @@ impl<P: Path + ?Sized> Path for &P {
 
 /// Scan `v_d` over `[0, horizon]` every `step` seconds and return its minimum and maximum, and
 /// the maximum of `|omega_d|`: `(v_min, t_at_v_min, v_max, omega_max)`.
+///
+/// A velocity that reverses between two grid points (`(x_d', y_d')` at consecutive points with a
+/// negative dot product) passed through or near zero: it is reported as `v_min = 0` at the first
+/// of the two points, so Assumption 2 fails even when the zero falls between samples.
 pub fn scan_velocities<P: Path + ?Sized>(
     path: &P,
     horizon: f64,
@@ -228,13 +232,22 @@ pub fn scan_velocities<P: Path + ?Sized>(
 ) -> (f64, f64, f64, f64) {
     let n = libm::ceil(horizon / step) as usize;
     let (mut vmin, mut tmin, mut vmax, mut wmax) = (f64::INFINITY, 0.0, 0.0f64, 0.0f64);
+    let mut prev: Option<(f64, Vector2<f64>)> = None;
     for k in 0..=n {
         let t = (k as f64 * step).min(horizon);
         let c = path.eval(t);
-        let v = c.v_d();
+        let mut v = c.v_d();
+        let mut tv = t;
+        if let Some((t0, dp0)) = prev {
+            if dp0.dot(&c.dp) < 0.0 && vmin > 0.0 {
+                v = 0.0;
+                tv = t0;
+            }
+        }
+        prev = Some((t, c.dp));
         if v < vmin || v.is_nan() {
             vmin = v;
-            tmin = t;
+            tmin = tv;
         }
         vmax = vmax.max(v);
         if v > 0.0 {

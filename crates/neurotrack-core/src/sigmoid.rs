@@ -85,7 +85,7 @@ impl SigmoidEntry {
     pub fn lipschitz(&self) -> Option<f64> {
         match self.pole() {
             Singularity::None => {
-                if self.b == 0.0 {
+                if self.b == 0.0 || self.c.iter().all(|&x| x == 0.0) {
                     Some(0.0)
                 } else {
                     Some(self.c.norm() / (4.0 * self.a.abs()))

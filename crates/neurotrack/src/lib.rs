@@ -14,6 +14,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod compare;
+pub mod design;
 pub mod error;
 pub mod figures;
 pub mod output;

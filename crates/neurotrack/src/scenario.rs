@@ -22,6 +22,10 @@ pub const PRESETS: &[(&str, &str)] = &[
         "paper-as-printed",
         include_str!("../presets/paper-as-printed.toml"),
     ),
+    (
+        "paper-identifier",
+        include_str!("../presets/paper-identifier.toml"),
+    ),
     ("circle", include_str!("../presets/circle.toml")),
     ("figure-eight", include_str!("../presets/figure-eight.toml")),
     ("line", include_str!("../presets/line.toml")),
@@ -65,6 +69,61 @@ pub struct Scenario {
     /// Parameters of every controller.
     #[serde(default)]
     pub controllers: ControllersCfg,
+    /// LMI design parameters (`neurotrack design`).
+    #[serde(default)]
+    pub design: DesignCfg,
+}
+
+/// Parameters of the LMI design: inequality (15) and Theorem 2.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DesignCfg {
+    /// `W1^+` (bound of `||W1*||_F^2`).
+    pub w1_bound: f64,
+    /// `W2^+`.
+    pub w2_bound: f64,
+    /// `q = sigma1^+ + L_sigma2` of (15); computed from the sigmoids when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub q: Option<f64>,
+    /// `Q_e = qe I` (Theorem 2).
+    pub qe: f64,
+    /// `Q_Phi = q_phi I` (Theorem 2).
+    pub q_phi: f64,
+    /// Decay rate `mu` (Theorem 2).
+    pub mu: f64,
+    /// Bound on `||K||_2`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k_max: Option<f64>,
+    /// Which dynamics Theorem 2 is applied to.
+    #[serde(default)]
+    pub model: DesignModel,
+}
+
+impl Default for DesignCfg {
+    fn default() -> Self {
+        Self {
+            w1_bound: 9.0,
+            w2_bound: 4.0,
+            q: None,
+            qe: 0.1,
+            q_phi: 1.0,
+            mu: 1.0,
+            k_max: Some(100.0),
+            model: DesignModel::Sliding,
+        }
+    }
+}
+
+/// The dynamics Theorem 2 is applied to.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum DesignModel {
+    /// The sliding-surface dynamics of the working reading: rows 1-2 `A0`, row 3 the true
+    /// `e3' = v_d e1 - (1 + d1) omega e2`, as a polytope over the reference's `v_d`, `omega_d`.
+    #[default]
+    Sliding,
+    /// `A0` as printed in Theorem 2.
+    A0,
 }
 
 fn default_window_start() -> f64 {
@@ -711,6 +770,10 @@ fn check_finite(v: &toml::Value, path: &str) -> Result<()> {
     }
 }
 
+/// The shortest horizon over which the reference's `v_max` and `omega_max` are scanned for the
+/// derived `rho` and the LMI design, s.
+pub const BOUNDS_HORIZON: f64 = 120.0;
+
 /// Everything derived from a validated scenario that a run needs, plus warnings.
 #[derive(Clone, Debug)]
 pub struct Checked {
@@ -984,7 +1047,19 @@ impl Scenario {
             }
         }
         let scan_step = self.dt.min(0.01);
-        let (vmin, tmin, vmax, wmax) = scan_velocities(&path, self.duration, scan_step);
+        let (vmin, tmin, _, _) = scan_velocities(&path, self.duration, scan_step);
+        // The bounds used to derive rho and the design do not depend on the run length: they are
+        // taken over at least BOUNDS_HORIZON seconds (a run of 2 s and one of 60 s use the same
+        // controller).
+        let (_, _, vmax, wmax) = if matches!(path, RefPath::Spline(_)) {
+            scan_velocities(&path, self.duration, scan_step)
+        } else {
+            scan_velocities(
+                &path,
+                self.duration.max(BOUNDS_HORIZON),
+                scan_step.max(1e-3),
+            )
+        };
         if !(vmin > 1e-9) {
             return Err(err(
                 "reference",
@@ -1032,7 +1107,7 @@ impl Scenario {
         })
     }
 
-    fn check_dnn_ism(&self, warnings: &mut Vec<String>) -> Result<()> {
+    fn check_dnn_ism(&self, name: &str, warnings: &mut Vec<String>) -> Result<()> {
         let c = &self.controllers.dnn_ism;
         let f = "controllers.dnn_ism";
         if !(c.gamma > 0.0) {
@@ -1119,7 +1194,8 @@ impl Scenario {
         let e0 = self.initial_error();
         let delta0 = self.e_hat0() - e0;
         let v0 = delta0.dot(&(p * delta0));
-        if !(v0 < d.delta_bar) {
+        let learning = self.controllers.dnn_ism.weights == WeightsCfg::Adaptive && name != "ism";
+        if learning && !(v0 < d.delta_bar) {
             return Err(err(
                 &format!("{fd}.delta_bar"),
                 format!(
@@ -1217,7 +1293,7 @@ impl Scenario {
     /// `dnn-ism-bl`, `ism`); returns it with the validation warnings.
     pub fn dnn_ism(&self, name: &str, checked: &Checked) -> Result<(DnnIsm, Vec<String>)> {
         let mut warnings = Vec::new();
-        self.check_dnn_ism(&mut warnings)?;
+        self.check_dnn_ism(name, &mut warnings)?;
         let c = &self.controllers.dnn_ism;
         let d = &c.dnn;
         let (sigma1, sigma2) = self.sigmoids()?;

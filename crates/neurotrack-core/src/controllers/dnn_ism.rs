@@ -159,6 +159,12 @@ impl DnnIsm {
         self.monitor
     }
 
+    /// The barrier is enforced while the learning laws (14), which divide by `Gamma`, run.
+    #[inline]
+    fn enforce_barrier(&self) -> bool {
+        self.id.weights == WeightMode::Adaptive
+    }
+
     #[inline]
     fn surface_error(&self, ctx: &Context, x: &DnnIsmState) -> Vector3<f64> {
         if self.opts.surface_on_measured {
@@ -191,7 +197,7 @@ impl Controller for DnnIsm {
             w2: self.w2_0,
         };
         let value = self.id.barrier_value(&id.e_hat, &ctx.e);
-        if !(value < self.id.delta_bar) {
+        if self.enforce_barrier() && !(value < self.id.delta_bar) {
             return Err(Fault::BarrierViolated(crate::identifier::BarrierCrossed {
                 value,
                 bound: self.id.delta_bar,
@@ -216,7 +222,7 @@ impl Controller for DnnIsm {
         self.last_negative = Some(act.negative);
 
         let barrier = self.id.barrier_value(&x.id.e_hat, &ctx.e);
-        if !(barrier < self.id.delta_bar) {
+        if self.enforce_barrier() && !(barrier < self.id.delta_bar) {
             return Err(Fault::BarrierViolated(crate::identifier::BarrierCrossed {
                 value: barrier,
                 bound: self.id.delta_bar,

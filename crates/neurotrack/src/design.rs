@@ -1,0 +1,281 @@
+//! `neurotrack design`: the LMI design of a scenario, P from inequality (15) and K from Theorem 2,
+//! certified by `neurotrack-design`, and the check of the paper's printed P and K.
+
+use crate::error::{Error, Result};
+use crate::scenario::{Checked, DesignModel, ScalarOrMatrix, Scenario};
+use nalgebra::{Matrix2x3, Matrix3};
+use neurotrack_design::linalg::rows;
+use neurotrack_design::riccati::{check_riccati, design_riccati, RiccatiSpec};
+use neurotrack_design::theorem2::{check_gain, design_theorem2, max_mu, Theorem2Spec};
+use neurotrack_design::DesignError;
+use serde_json::{json, Value};
+
+/// The design of a scenario.
+#[derive(Clone, Debug)]
+pub struct Design {
+    /// The JSON report (keys `status`, `riccati`, `theorem2`, and more).
+    pub json: Value,
+    /// The designed gain `K` for `u0 = K e` (Theorem 2), when solved.
+    pub k: Option<Matrix2x3<f64>>,
+    /// The designed `P` of (15), when solved.
+    pub p: Option<Matrix3<f64>>,
+    /// Notes (e.g. why the sigmoid bounds were not computed).
+    pub notes: Vec<String>,
+    /// The first infeasibility or failure, if any.
+    pub failure: Option<String>,
+}
+
+fn b() -> nalgebra::Matrix3x2<f64> {
+    neurotrack_core::error::b_matrix()
+}
+
+/// The vertices of the sliding-surface dynamics (working reading) over the reference:
+/// `[[-10, 0, 0], [0, -10, 0], [v, -w, 0]]` with `v` in `[v_min, v_max]` and `w` in
+/// `[-(1 + d_max) omega_max, (1 + d_max) omega_max]` (rows 1-2 are `G A0`, row 3 is eq. (5)).
+pub fn sliding_vertices(scn: &Scenario, checked: &Checked) -> Vec<Matrix3<f64>> {
+    let a0 = &scn.controllers.dnn_ism.dnn.a0;
+    let (vmin, vmax, wmax) = checked.ref_bounds;
+    let dmax = checked.d_bounds[0].1.max(0.0);
+    let w = (1.0 + dmax) * wmax;
+    let mut out = Vec::new();
+    for v in [vmin, vmax] {
+        for wv in [-w, w] {
+            out.push(Matrix3::new(
+                a0[0][0], a0[0][1], a0[0][2], a0[1][0], a0[1][1], a0[1][2], v, -wv, 0.0,
+            ));
+        }
+    }
+    out
+}
+
+fn err_json(e: &DesignError) -> Value {
+    json!({ "status": if e.is_infeasible() { "infeasible" } else { "failed" }, "message": e.to_string() })
+}
+
+/// Run the design of a scenario.
+pub fn design(scn: &Scenario) -> Result<Design> {
+    let checked = scn.check()?;
+    let d = &scn.controllers.dnn_ism.dnn;
+    let cfg = &scn.design;
+    let field = |f: &str| format!("design.{f}");
+    for (f, v) in [
+        ("w1_bound", cfg.w1_bound),
+        ("w2_bound", cfg.w2_bound),
+        ("mu", cfg.mu),
+    ] {
+        if !(v >= 0.0) {
+            return Err(Error::config(field(f), "must be >= 0"));
+        }
+    }
+    for (f, v) in [("qe", cfg.qe), ("q_phi", cfg.q_phi)] {
+        if !(v > 0.0) {
+            return Err(Error::config(field(f), "must be > 0"));
+        }
+    }
+    if !(d.alpha > 0.0) {
+        return Err(Error::config(
+            "controllers.dnn_ism.dnn.alpha",
+            "must be > 0 (eq. (15))",
+        ));
+    }
+    let mut notes = Vec::new();
+    let (s1, s2) = scn.sigmoids()?;
+    let computed_q = match (s1.sup_norm_sq(), s2.lipschitz_sq()) {
+        (Some(a), Some(b)) => Some(a + b),
+        _ => None,
+    };
+    let q = match (cfg.q, computed_q) {
+        (Some(q), Some(c)) => {
+            notes.push(format!("q = {q} from [design] (the sigmoids give sigma1^+ + L_sigma2 = {c:.4e})"));
+            q
+        }
+        (Some(q), None) => {
+            notes.push(format!(
+                "the sigmoids have poles, so sigma1^+ and L_sigma2 (eq. (12)) do not exist; q = {q} is taken from [design] q"
+            ));
+            q
+        }
+        (None, Some(c)) => c,
+        (None, None) => {
+            return Err(Error::config(
+                "design.q",
+                "the sigmoids have poles, so sigma1^+ and L_sigma2 (eq. (12)) do not exist: give q explicitly or use pole-free sigmoids",
+            ))
+        }
+    };
+    let a0 = Matrix3::from_fn(|i, j| d.a0[i][j]);
+    let r = cfg.w1_bound + cfg.w2_bound;
+    let rspec = RiccatiSpec::new(a0, d.alpha, r, q);
+    let mut failure = None;
+    let (riccati, p) = match design_riccati(&rspec) {
+        Ok(des) => (
+            json!({
+                "status": "solved",
+                "P": rows(&des.p),
+                "min_eig_P": des.min_eig_p,
+                "max_eig_residual": des.max_eig_residual,
+                "solve_ms": des.solve_ms,
+                "r": r, "q": q, "alpha": d.alpha,
+            }),
+            Some(des.p),
+        ),
+        Err(e) => {
+            failure.get_or_insert(format!("inequality (15): {e}"));
+            (err_json(&e), None)
+        }
+    };
+    // The configured P and the paper's printed 280 I, checked against (15).
+    let mut p_checks = serde_json::Map::new();
+    let configured_p = match &d.p {
+        ScalarOrMatrix::Scalar(c) => Matrix3::identity() * *c,
+        ScalarOrMatrix::Rows(r) => Matrix3::from_fn(|i, j| r[i][j]),
+    };
+    for (name, pm) in [
+        ("configured", configured_p),
+        ("printed_280I", Matrix3::identity() * 280.0),
+    ] {
+        let v = match check_riccati(&rspec, &pm) {
+            Ok(c) => json!({
+                "feasible": c.feasible,
+                "max_eig_residual": c.max_eig_residual,
+                "max_weight_bound": c.max_weight_bound,
+            }),
+            Err(e) => err_json(&e),
+        };
+        p_checks.insert(name.to_string(), v);
+    }
+
+    let vertices = match cfg.model {
+        DesignModel::Sliding => sliding_vertices(scn, &checked),
+        DesignModel::A0 => vec![a0],
+    };
+    let mut tspec = Theorem2Spec::new(
+        a0,
+        b(),
+        Matrix3::identity() * cfg.qe,
+        Matrix3::identity() * cfg.q_phi,
+        cfg.mu,
+    );
+    tspec.a_vertices = vertices;
+    tspec.k_max = cfg.k_max;
+    let (theorem2, k) = match design_theorem2(&tspec) {
+        Ok(des) => (
+            json!({
+                "status": "solved",
+                "K": rows(&des.k),
+                "P2": rows(&des.p2),
+                "mu": des.mu,
+                "max_eig_residual": des.max_eig_residual,
+                "closed_loop_max_re": des.closed_loop_max_re,
+                "k_norm": des.k_norm,
+                "solve_ms": des.solve_ms,
+                "model": match cfg.model { DesignModel::Sliding => "sliding", DesignModel::A0 => "a0" },
+                "vertices": tspec.a_vertices.len(),
+            }),
+            Some(des.k),
+        ),
+        Err(e) => {
+            failure.get_or_insert(format!("Theorem 2: {e}"));
+            (err_json(&e), None)
+        }
+    };
+    let mu_max = match max_mu(&tspec, 50.0, 1e-3) {
+        Ok(m) => json!(m),
+        Err(e) => err_json(&e),
+    };
+    // The paper's K, with both signs of the nominal feedback (u0 = +K e as printed, -K e working).
+    let paper_k = Matrix2x3::from_fn(|i, j| scn.controllers.dnn_ism.k[i][j]);
+    let mut k_checks = serde_json::Map::new();
+    for (name, kk) in [("u0_plus_K", paper_k), ("u0_minus_K", -paper_k)] {
+        let v = match check_gain(&tspec, &kk) {
+            Ok(g) => json!({
+                "admissible": g.admissible,
+                "max_mu": g.max_mu,
+                "closed_loop_max_re": g.closed_loop_max_re,
+            }),
+            Err(e) => err_json(&e),
+        };
+        k_checks.insert(name.to_string(), v);
+    }
+    let status = if failure.is_some() {
+        if failure.as_deref().is_some_and(|f| f.contains("infeasible")) {
+            "infeasible"
+        } else {
+            "failed"
+        }
+    } else {
+        "solved"
+    };
+    let json = json!({
+        "status": status,
+        "scenario": scn.name,
+        "riccati": riccati,
+        "riccati_check": p_checks,
+        "theorem2": theorem2,
+        "theorem2_max_mu": mu_max,
+        "paper_k_check": k_checks,
+        "notes": notes,
+    });
+    Ok(Design {
+        json,
+        k,
+        p,
+        notes,
+        failure,
+    })
+}
+
+/// Read a design JSON file (as written by `neurotrack design --json`) and return its `K`.
+pub fn k_from_json(text: &str, what: &str) -> Result<Matrix2x3<f64>> {
+    let v: Value = serde_json::from_str(text).map_err(|e| Error::Parse {
+        what: what.into(),
+        message: e.to_string(),
+    })?;
+    let k = v
+        .pointer("/theorem2/K")
+        .and_then(Value::as_array)
+        .ok_or_else(|| Error::config("theorem2.K", "missing in the design file"))?;
+    let mut m = Matrix2x3::zeros();
+    if k.len() != 2 {
+        return Err(Error::config("theorem2.K", "must have 2 rows"));
+    }
+    for (i, row) in k.iter().enumerate() {
+        let row = row
+            .as_array()
+            .filter(|r| r.len() == 3)
+            .ok_or_else(|| Error::config("theorem2.K", "rows must have 3 numbers"))?;
+        for (j, x) in row.iter().enumerate() {
+            m[(i, j)] = x
+                .as_f64()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| Error::config("theorem2.K", "entries must be finite numbers"))?;
+        }
+    }
+    Ok(m)
+}
+
+/// Use a designed `K` in the DNN + ISM controller: `u0 = K e` (nominal sign +1).
+pub fn apply_k(scn: &mut Scenario, k: &Matrix2x3<f64>) {
+    let c = &mut scn.controllers.dnn_ism;
+    c.k = [
+        [k[(0, 0)], k[(0, 1)], k[(0, 2)]],
+        [k[(1, 0)], k[(1, 1)], k[(1, 2)]],
+    ];
+    c.nominal_sign = Some(1.0);
+}
+
+/// An HTML fragment with the design, for the paper report.
+pub fn html(d: &Design) -> String {
+    let mut s = String::new();
+    if !d.notes.is_empty() {
+        s += "<ul>";
+        for n in &d.notes {
+            s += &format!("<li>{}</li>", crate::report::html_escape(n));
+        }
+        s += "</ul>";
+    }
+    s += "<pre>";
+    s += &crate::report::html_escape(&serde_json::to_string_pretty(&d.json).unwrap_or_default());
+    s += "</pre>";
+    s
+}
