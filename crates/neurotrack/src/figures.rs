@@ -77,6 +77,40 @@ pub fn fig2_identification(run: &RunResult, title: &str) -> Figure {
     fig
 }
 
+/// Fig. 2 for two runs side by side (left `a`, right `b`).
+pub fn fig2_side_by_side(a: &RunResult, b: &RunResult) -> Figure {
+    let mut fig = Figure::new(
+        "Fig. 2 side by side: paper's identifier (left), series-parallel extension (right)",
+        1600,
+        1000,
+    )
+    .grid(3, 2);
+    let comps: [(&str, Column, Column); 3] = [
+        ("rad", |r| r.e1, |r| r.e_hat1),
+        ("m", |r| r.e2, |r| r.e_hat2),
+        ("m", |r| r.e3, |r| r.e_hat3),
+    ];
+    for (i, (unit, e, eh)) in comps.into_iter().enumerate() {
+        for (run, which) in [(a, &a.preset), (b, &b.preset)] {
+            let t = col(&run.series, |r| r.t);
+            fig = fig.panel(
+                Panel::new(format!("{which}: e{}", i + 1))
+                    .labels("t [s]", format!("e{} [{unit}]", i + 1))
+                    .series(
+                        Series::new(format!("e{}", i + 1), t.clone(), col(&run.series, e))
+                            .color(colors::BLUE)
+                            .dotted(),
+                    )
+                    .series(
+                        Series::new(format!("e_hat{}", i + 1), t, col(&run.series, eh))
+                            .color(colors::RED),
+                    ),
+            );
+        }
+    }
+    fig
+}
+
 /// Fig. 3: `|Delta|` and `Delta^T P Delta` against the bound `Delta^+`, first `t_max` seconds.
 pub fn fig3_barrier(run: &RunResult, bound: f64, t_max: f64) -> Figure {
     let t = col(&run.series, |r| r.t);

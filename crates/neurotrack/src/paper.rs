@@ -50,6 +50,8 @@ pub const PAPER_RUNS: &[(&str, &str, &str)] = &[
     ("c30", "paper", "c30"),
     ("dnn-ism-as-printed", "paper-as-printed", "dnn-ism"),
     ("ism", "paper", "ism"),
+    ("dnn-ism-identifier", "paper-identifier", "dnn-ism"),
+    ("ism-identifier-rho", "paper-identifier", "ism"),
 ];
 
 /// Run the reproduction and write everything into `dir`. `design_html` is an HTML fragment with
@@ -92,7 +94,9 @@ pub fn reproduce(
         by("dnn-ism-as-printed"),
         by("ism"),
     );
-    let findings = findings(dnn, c30, printed, ism, &scenarios[0].0);
+    let (ext, ext_ism) = (by("dnn-ism-identifier"), by("ism-identifier-rho"));
+    let mut findings = findings(dnn, c30, printed, ism, &scenarios[0].0);
+    findings.extend(extension_findings(ext, ext_ism));
 
     // Figures.
     let pair = [
@@ -166,6 +170,11 @@ pub fn reproduce(
             "fig7_inputs",
             "Fig. 7 (not in the paper): the applied inputs v and omega",
             figures::fig7_inputs(&pair, "Applied inputs"),
+        ),
+        (
+            "fig2c_identifier_side_by_side",
+            "Fig. 2 side by side: the paper's identifier (left) and the series-parallel extension of preset paper-identifier (right)",
+            figures::fig2_side_by_side(dnn, ext),
         ),
         (
             "fig2b_identification_as_printed",
@@ -283,6 +292,27 @@ fn findings(
         f.push(format!(
             "The printed sigmoid parameters have poles (a and b of opposite signs in 3 of sigma1's 9 entries); along the run the smallest |denominator| was {:.3e} with {} sign changes.",
             s.min_abs_denominator, s.sign_changes
+        ));
+    }
+    f
+}
+
+/// What the extension (preset `paper-identifier`) shows.
+fn extension_findings(ext: &RunResult, ext_ism: &RunResult) -> Vec<String> {
+    let mut f = Vec::new();
+    if let (Some(id), Some(b)) = (ext.identification, ext.barrier) {
+        f.push(format!(
+            "Extension (preset paper-identifier, series-parallel identifier): rms |e_hat - e| / rms |e| = {:.3} over [1, T] ({}), barrier {} with largest ratio {:.3} after 0.1 s.",
+            id.rms_delta / id.rms_e,
+            if id.rms_delta / id.rms_e < 0.2 { "it identifies" } else { "it does not identify" },
+            if b.violated_at.is_none() { "respected" } else { "crossed" },
+            b.max_ratio_after_0_1s
+        ));
+    }
+    if let (Some(a), Some(b), Some(rho)) = (ext.metrics.rms_e, ext_ism.metrics.rms_e, ext.rho) {
+        f.push(format!(
+            "With its DNN compensation the ISM tracks at rho = {rho} (rms |e| = {a:.3e}); the W = 0 ablation at the same rho gives {b:.3e} ({:.1}x worse): the identified matched dynamics are used.",
+            b / a
         ));
     }
     f
