@@ -102,6 +102,33 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Run a grid or Monte-Carlo sweep (in parallel): runs.csv, summary.json, summary.md.
+    Sweep {
+        /// The sweep TOML file.
+        #[arg(long)]
+        config: PathBuf,
+        /// Output folder (default: out/NAME, or out/NAME/shard-I-of-N when sharded).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run only shard I of N (0-based), e.g. `--shard 2/8`.
+        #[arg(long, conflicts_with = "shards")]
+        shard: Option<String>,
+        /// Split into N shards and run the one named by SLURM_ARRAY_TASK_ID.
+        #[arg(long)]
+        shards: Option<usize>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+    },
+    /// Merge the outputs of sweep shards into the summary a single run would give.
+    Merge {
+        /// The shard folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// List the embedded presets and controllers, or print one preset as TOML.
     Presets {
         /// Print this preset as a complete TOML scenario.
@@ -279,6 +306,52 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
                 eprintln!("error: {f}");
                 return Ok(ExitCode::from(Error::Design(f.clone()).exit_code() as u8));
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Sweep {
+            config,
+            out,
+            shard,
+            shards,
+            jobs,
+        } => {
+            use neurotrack::sweep::{parse_shard, run_sweep, shard_from_env, write_outputs};
+            let spec = neurotrack::sweep::SweepSpec::from_file(&config)?;
+            let shard = match (shard, shards) {
+                (Some(s), _) => Some(parse_shard(&s)?),
+                (None, Some(n)) => Some(shard_from_env(n)?),
+                (None, None) => None,
+            };
+            let out = out.unwrap_or_else(|| {
+                let base = PathBuf::from("out").join(spec.name());
+                match shard {
+                    Some((i, n)) => base.join(format!("shard-{i}-of-{n}")),
+                    None => base,
+                }
+            });
+            let started = std::time::Instant::now();
+            let outcome = run_sweep(
+                &spec,
+                &neurotrack::sweep::SweepOptions {
+                    jobs,
+                    shard,
+                    progress: true,
+                },
+            )?;
+            write_outputs(&out, &outcome)?;
+            print!("{}", outcome.summary_md());
+            println!(
+                "{} runs in {:.1} s; wrote {}/runs.csv, summary.json, summary.md, sweep.json",
+                outcome.rows.len(),
+                started.elapsed().as_secs_f64(),
+                out.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Merge { dirs, out } => {
+            let outcome = neurotrack::sweep::merge(&dirs, &out)?;
+            print!("{}", outcome.summary_md());
+            println!("merged {} shards into {}", dirs.len(), out.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Presets { show } => {

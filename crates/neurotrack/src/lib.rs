@@ -23,6 +23,7 @@ pub mod report;
 pub mod runner;
 pub mod scenario;
 pub mod spline;
+pub mod sweep;
 
 pub use error::{Error, Result};
 pub use runner::{run, RunOptions, RunResult};

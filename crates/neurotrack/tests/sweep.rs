@@ -1,0 +1,513 @@
+//! Sweeps: determinism across thread counts and shard splits, invalid samples, grid expansion,
+//! bad sweep files.
+
+use neurotrack::sweep::{
+    merge, parse_shard, run_sweep, write_outputs, ParamValue, SweepOptions, SweepOutcome, SweepSpec,
+};
+use neurotrack::{Error, Scenario};
+use std::path::{Path, PathBuf};
+
+fn spec(text: &str) -> SweepSpec {
+    SweepSpec::from_toml_str(text, Path::new(".")).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn opts(jobs: usize, shard: Option<(usize, usize)>) -> SweepOptions {
+    SweepOptions {
+        jobs: Some(jobs),
+        shard,
+        progress: false,
+    }
+}
+
+fn run(spec: &SweepSpec, jobs: usize, shard: Option<(usize, usize)>) -> SweepOutcome {
+    run_sweep(spec, &opts(jobs, shard)).unwrap()
+}
+
+/// The `Config` error field of a failed sweep file.
+fn config_field(text: &str) -> String {
+    match SweepSpec::from_toml_str(text, Path::new(".")) {
+        Err(Error::Config { field, rule }) => {
+            assert!(!rule.is_empty());
+            field
+        }
+        Err(e) => panic!("expected a configuration error, got {e}"),
+        Ok(_) => panic!("accepted:\n{text}"),
+    }
+}
+
+const MC: &str = r#"
+name = "mc"
+base = "paper"
+controllers = ["dnn-ism", "c30"]
+duration = 2.0
+[monte_carlo]
+samples = 4
+seed = 11
+[monte_carlo.params]
+"disturbance.d1.sines.0.amp" = { uniform = [0.0, 0.6] }
+"initial_pose.x" = { normal = [1.01, 0.005] }
+"initial_pose.theta" = { uniform = [1.52, 1.62] }
+"#;
+
+#[test]
+fn jobs_1_and_2_give_identical_runs_csv() {
+    let s = spec(MC);
+    let a = run(&s, 1, None);
+    let b = run(&s, 2, None);
+    assert_eq!(a.rows.len(), 8);
+    assert!(a.rows.iter().all(|r| r.status == "ok"), "{:?}", a.rows);
+    assert_eq!(a.runs_csv().unwrap(), b.runs_csv().unwrap());
+    assert_eq!(a.summary_json(), b.summary_json());
+    // Different draws per sample (the streams are really per sample).
+    assert_ne!(a.rows[0].params, a.rows[2].params);
+    assert_eq!(a.rows[0].params, a.rows[1].params);
+}
+
+#[test]
+fn three_shards_merged_equal_one_run() {
+    let s = spec(&MC.replace("samples = 4", "samples = 5").replace(
+        r#"controllers = ["dnn-ism", "c30"]"#,
+        r#"controllers = ["kanayama", "c30"]"#,
+    ));
+    let dir = tempfile::tempdir().unwrap();
+    let all = dir.path().join("all");
+    write_outputs(&all, &run(&s, 2, None)).unwrap();
+    let shards: Vec<PathBuf> = (0..3)
+        .map(|i| {
+            let d = dir.path().join(format!("shard{i}"));
+            let o = run(&s, 1, Some((i, 3)));
+            assert!(o.rows.iter().all(|r| r.sample % 3 == i));
+            write_outputs(&d, &o).unwrap();
+            d
+        })
+        .collect();
+    let merged = dir.path().join("merged");
+    // Shards in any order.
+    let order = vec![shards[2].clone(), shards[0].clone(), shards[1].clone()];
+    let m = merge(&order, &merged).unwrap();
+    assert_eq!(m.rows.len(), 10);
+    for f in ["runs.csv", "summary.json", "summary.md"] {
+        let a = std::fs::read(all.join(f)).unwrap();
+        let b = std::fs::read(merged.join(f)).unwrap();
+        assert!(
+            a == b,
+            "{f} differs:\n{}\n---\n{}",
+            String::from_utf8_lossy(&a),
+            String::from_utf8_lossy(&b)
+        );
+    }
+    // A merged folder is itself a complete 1-shard sweep.
+    merge(std::slice::from_ref(&merged), &dir.path().join("again")).unwrap();
+    assert_eq!(
+        std::fs::read(all.join("runs.csv")).unwrap(),
+        std::fs::read(dir.path().join("again/runs.csv")).unwrap()
+    );
+
+    // Missing, duplicated and foreign shards are refused.
+    let err = merge(&shards[..2], &dir.path().join("x"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("missing shards: 2/3"), "{err}");
+    let dup = vec![shards[0].clone(), shards[0].clone(), shards[1].clone()];
+    let err = merge(&dup, &dir.path().join("x")).unwrap_err().to_string();
+    assert!(err.contains("given twice"), "{err}");
+    let other = spec(&MC.replace("seed = 11", "seed = 12"));
+    let foreign = dir.path().join("foreign");
+    write_outputs(&foreign, &run(&other, 1, Some((2, 3)))).unwrap();
+    let mixed = vec![shards[0].clone(), shards[1].clone(), foreign];
+    let err = merge(&mixed, &dir.path().join("x"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("not the same sweep"), "{err}");
+    assert!(!dir.path().join("x").exists());
+}
+
+#[test]
+fn a_sample_breaking_assumption_1_is_recorded_invalid() {
+    // d1 = 0.3 + amp sin(3t): amp = 0.8 reaches 1.1 and breaks Assumption 1 (d <= d_max < 1).
+    let s = spec(
+        r#"
+name = "a1"
+base = "paper"
+controllers = ["c30", "kanayama"]
+duration = 2.0
+[monte_carlo]
+samples = 8
+seed = 3
+[monte_carlo.params]
+"disturbance.d1.sines.0.amp" = { choice = [0.2, 0.8] }
+"#,
+    );
+    let o = run(&s, 2, None);
+    assert_eq!(o.rows.len(), 16);
+    let (mut ok, mut invalid) = (0, 0);
+    for r in &o.rows {
+        match r.params[0] {
+            ParamValue::Float(0.8) => {
+                invalid += 1;
+                assert_eq!(r.status, "invalid");
+                let m = r.message.as_deref().unwrap();
+                assert!(
+                    m.contains("Assumption 1") && m.contains("disturbance.d1"),
+                    "{m}"
+                );
+                assert!(r.metrics.iter().all(Option::is_none));
+            }
+            ParamValue::Float(0.2) => {
+                ok += 1;
+                assert_eq!(r.status, "ok", "{:?}", r.message);
+                assert!(r.metric("rms_e").is_some());
+            }
+            p => panic!("unexpected draw {p:?}"),
+        }
+    }
+    assert!(
+        ok > 0 && invalid > 0,
+        "ok {ok}, invalid {invalid}: change the seed"
+    );
+    let sum = &o.summaries[0];
+    assert_eq!(sum.runs, 8);
+    assert_eq!(sum.success_rate, Some(ok as f64 / 16.0));
+    let w = sum.worst.as_ref().unwrap();
+    assert_eq!(w.reason, "first failed run");
+    assert_eq!(w.status, "invalid");
+    assert_eq!(
+        w.params["disturbance.d1.sines.0.amp"],
+        ParamValue::Float(0.8)
+    );
+    let w = sum.worst_ok.as_ref().unwrap();
+    assert_eq!(
+        (w.reason.as_str(), w.status.as_str()),
+        ("largest rms_e", "ok")
+    );
+    assert_eq!(
+        w.params["disturbance.d1.sines.0.amp"],
+        ParamValue::Float(0.2)
+    );
+    // The CSV holds the message and empty metric cells.
+    let csv = String::from_utf8(o.runs_csv().unwrap()).unwrap();
+    assert!(csv.contains(",invalid,,,,,,,,,"), "{csv}");
+}
+
+#[test]
+fn controller_specific_rules_invalidate_only_that_controller() {
+    // theta(0) = 1.2 gives |e(0)| = 0.37: Delta(0)^T P Delta(0) = 2800 * 0.137 > Delta^+ = 15,
+    // which only the learning DNN needs (ism is the W = 0 ablation); kx = -1 breaks only c30.
+    let s = spec(
+        r#"
+name = "pose"
+base = "paper"
+controllers = ["dnn-ism", "ism", "c30", "kanayama"]
+duration = 2.0
+[grid]
+"initial_pose.theta" = [1.2, 1.5]
+"controllers.c30.kx" = [-1.0, 4.0]
+"#,
+    );
+    let o = run(&s, 2, None);
+    let status: Vec<(usize, &str, &str)> = o
+        .rows
+        .iter()
+        .map(|r| (r.sample, r.controller.as_str(), r.status.as_str()))
+        .collect();
+    let mut want = Vec::new();
+    // Paths sort as (controllers.c30.kx, initial_pose.theta); the last varies fastest.
+    for (sample, theta_bad, kx_bad) in [
+        (0, true, true),
+        (1, false, true),
+        (2, true, false),
+        (3, false, false),
+    ] {
+        let st = |bad: bool| if bad { "invalid" } else { "ok" };
+        want.extend([
+            (sample, "dnn-ism", st(theta_bad)),
+            (sample, "ism", "ok"),
+            (sample, "c30", st(kx_bad)),
+            (sample, "kanayama", "ok"),
+        ]);
+    }
+    assert_eq!(status, want);
+    assert!(o.rows[0].message.as_deref().unwrap().contains("barrier"));
+    assert!(o.rows[2]
+        .message
+        .as_deref()
+        .unwrap()
+        .contains("controllers.c30.kx"));
+}
+
+#[test]
+fn grid_is_the_cartesian_product_and_values_are_applied() {
+    let s = spec(
+        r#"
+name = "grid"
+base = "paper"
+controllers = ["c30", "kanayama"]
+duration = 2.0
+[grid]
+"initial_pose.x" = [1.01, 1.05]
+"controllers.c30.kx" = [2.0, 4.0, 6]
+"#,
+    );
+    assert_eq!(s.n_samples(), 6);
+    assert_eq!(s.params, vec!["controllers.c30.kx", "initial_pose.x"]);
+    let o = run(&s, 2, None);
+    assert_eq!(o.rows.len(), 6 * 2);
+    let csv = String::from_utf8(o.runs_csv().unwrap()).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "sample,controller,controllers.c30.kx,initial_pose.x,status,rms_e,max_e,iae,ise,itae,effort,tv_omega_per_s,final_e,message"
+    );
+    // The last path varies fastest; integers stay integers.
+    let cells: Vec<(String, String)> = lines
+        .step_by(2)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[2].to_string(), f[3].to_string())
+        })
+        .collect();
+    let want = [
+        ("2.0", "1.01"),
+        ("2.0", "1.05"),
+        ("4.0", "1.01"),
+        ("4.0", "1.05"),
+        ("6", "1.01"),
+        ("6", "1.05"),
+    ];
+    assert_eq!(cells, want.map(|(a, b)| (a.to_string(), b.to_string())));
+    // Each row's metrics are those of the scenario with the values set by hand.
+    for r in &o.rows {
+        let mut scn = Scenario::preset("paper").unwrap();
+        scn.duration = 2.0;
+        scn.controllers.c30.kx = r.params[0].as_f64();
+        scn.initial_pose.x = r.params[1].as_f64();
+        // x = 1.05 breaks the DNN's initial barrier condition, which c30 and kanayama do not use
+        // (the sweep runs them anyway); lift it so that `run` checks the rest.
+        scn.controllers.dnn_ism.dnn.delta_bar = 1e9;
+        let direct = neurotrack::run(&scn, &r.controller, Default::default()).unwrap();
+        assert_eq!(r.status, direct.status);
+        let m = direct.metrics;
+        let want = [
+            m.rms_e,
+            m.max_e,
+            m.iae,
+            m.ise,
+            m.itae,
+            m.effort,
+            m.tv_omega_per_s,
+            m.final_e,
+        ];
+        assert_eq!(r.metrics, want, "sample {} {}", r.sample, r.controller);
+    }
+    // The values matter: x changes every controller's metrics, kx only c30's.
+    let rms = |sample: usize, c: &str| {
+        o.rows
+            .iter()
+            .find(|r| r.sample == sample && r.controller == c)
+            .unwrap()
+            .metric("rms_e")
+            .unwrap()
+    };
+    assert_ne!(rms(0, "c30"), rms(1, "c30"));
+    assert_ne!(rms(0, "kanayama"), rms(1, "kanayama"));
+    assert_ne!(rms(0, "c30"), rms(2, "c30"));
+    assert_eq!(rms(0, "kanayama"), rms(2, "kanayama"));
+    // The summary's worst case can be re-run alone.
+    let w = o.summaries[0].worst.as_ref().unwrap();
+    assert_eq!(w.reason, "largest rms_e");
+    let mut scn = s.scenario_for(w.sample).unwrap();
+    scn.controllers.dnn_ism.dnn.delta_bar = 1e9;
+    let again = neurotrack::run(&scn, "c30", Default::default()).unwrap();
+    assert_eq!(again.metrics.rms_e, w.rms_e);
+    let max = o
+        .rows
+        .iter()
+        .filter(|r| r.controller == "c30")
+        .filter_map(|r| r.metric("rms_e"))
+        .fold(0.0, f64::max);
+    assert_eq!(w.rms_e, Some(max));
+}
+
+#[test]
+fn scenario_file_relative_to_the_sweep_file() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("sub")).unwrap();
+    std::fs::write(
+        dir.path().join("sub/scn.toml"),
+        "base = \"paper\"\nduration = 1.5\n[initial_pose]\nx = 1.02\ny = 0.0\ntheta = 1.5\n",
+    )
+    .unwrap();
+    let f = dir.path().join("sweep.toml");
+    std::fs::write(
+        &f,
+        "name = \"f\"\nscenario = \"sub/scn.toml\"\ncontrollers = [\"c30\"]\n[grid]\n\"initial_pose.y\" = [0.0, 0.01]\n",
+    )
+    .unwrap();
+    let s = SweepSpec::from_file(&f).unwrap();
+    let scn = s.scenario_for(1).unwrap();
+    assert_eq!(
+        (scn.duration, scn.initial_pose.x, scn.initial_pose.y),
+        (1.5, 1.02, 0.01)
+    );
+    let out = dir.path().join("out");
+    write_outputs(&out, &run(&s, 1, None)).unwrap();
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        ["runs.csv", "summary.json", "summary.md", "sweep.json"]
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let c = &j["per_controller"][0];
+    assert_eq!(c["controller"], "c30");
+    assert_eq!(c["runs"], 2);
+    assert_eq!(c["success_rate"], 1.0);
+    assert!(c["metrics"]["rms_e"]["p95"].is_f64());
+    let sj: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
+    assert_eq!(sj["shard"]["count"], 1);
+    assert_eq!(sj["samples_total"], 2);
+}
+
+#[test]
+fn bad_sweep_files_are_configuration_errors() {
+    let head = "name = \"bad\"\nbase = \"paper\"\ncontrollers = [\"c30\"]\n";
+    let grid = "[grid]\n\"initial_pose.x\" = [1.0]\n";
+    let mc = "[monte_carlo]\nsamples = 2\n[monte_carlo.params]\n\"initial_pose.x\" = { uniform = [1.0, 1.1] }\n";
+    assert_eq!(
+        config_field(&format!("{head}{grid}{mc}")),
+        "grid/monte_carlo"
+    );
+    assert_eq!(config_field(head), "grid/monte_carlo");
+    assert_eq!(
+        config_field(&format!("{head}{}", mc.replace("uniform", "gauss"))),
+        "monte_carlo.params.\"initial_pose.x\""
+    );
+    assert_eq!(
+        config_field(&format!("{head}{}", mc.replace("[1.0, 1.1]", "[1.1, 1.0]"))),
+        "monte_carlo.params.\"initial_pose.x\""
+    );
+    assert_eq!(
+        config_field(&format!(
+            "{head}{}",
+            mc.replace("samples = 2", "samples = 0")
+        )),
+        "monte_carlo.samples"
+    );
+    assert_eq!(config_field(&format!("{head}[grid]\n")), "grid");
+    assert_eq!(
+        config_field(&format!("{head}[grid]\n\"initial_pose.x\" = []\n")),
+        "grid.\"initial_pose.x\""
+    );
+    // Array index out of range; unknown key; wrong type.
+    assert_eq!(
+        config_field(&format!(
+            "{head}[grid]\n\"disturbance.d1.sines.1.amp\" = [0.1]\n"
+        )),
+        "grid.\"disturbance.d1.sines.1.amp\""
+    );
+    assert_eq!(
+        config_field(&format!("{head}[grid]\n\"initial_pose.z\" = [0.1]\n")),
+        "grid.\"initial_pose.z\""
+    );
+    assert_eq!(
+        config_field(&format!(
+            "{head}[grid]\n\"controllers.dnn_ism.dnn.w_init_seed\" = [1, 2.5]\n"
+        )),
+        "grid.\"controllers.dnn_ism.dnn.w_init_seed\""
+    );
+    assert_eq!(
+        config_field(&format!(
+            "{}{grid}",
+            head.replace("[\"c30\"]", "[\"c30\", \"pid\"]")
+        )),
+        "controllers"
+    );
+    assert_eq!(
+        config_field(&format!("{}{grid}", head.replace("base = \"paper\"\n", ""))),
+        "base/scenario"
+    );
+    // Unknown keys of the sweep file itself.
+    assert!(matches!(
+        SweepSpec::from_toml_str(&format!("{head}sample = 3\n{grid}"), Path::new(".")),
+        Err(Error::Parse { .. })
+    ));
+    // Shards.
+    for bad in ["3/3", "0/0", "1", "a/b", "-1/2"] {
+        match parse_shard(bad) {
+            Err(Error::Config { field, .. }) => assert_eq!(field, "shard"),
+            other => panic!("{bad}: {other:?}"),
+        }
+    }
+    assert_eq!(parse_shard("2/3").unwrap(), (2, 3));
+    let s = spec(&format!("{head}{grid}"));
+    assert!(run_sweep(&s, &opts(1, Some((3, 3)))).is_err());
+    assert!(run_sweep(&s, &opts(0, None)).is_err());
+}
+
+#[test]
+fn example_sweep_files_load() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps");
+    let mc = SweepSpec::from_file(&dir.join("paper-mc.toml")).unwrap();
+    assert_eq!(mc.n_samples(), 1000);
+    assert_eq!(mc.controllers().len(), 5);
+    // Every draw keeps Assumption 1: no sample is invalid for all controllers.
+    for i in 0..1000 {
+        let scn = mc.scenario_for(i).unwrap();
+        let mut c30_only = scn.clone();
+        c30_only.controllers.dnn_ism.dnn.delta_bar = 1e9;
+        c30_only
+            .check()
+            .unwrap_or_else(|e| panic!("sample {i}: {e}"));
+    }
+    let grid = SweepSpec::from_file(&dir.join("paper-grid.toml")).unwrap();
+    assert_eq!(grid.n_samples(), 9);
+}
+
+/// The full paper-mc sweep, timed. Run by hand:
+/// `NT_SWEEP_SAMPLES=50 NT_SWEEP_OUT=/tmp/paper-mc cargo test --release -p neurotrack --test sweep -- --ignored --nocapture`
+/// (`NT_SWEEP_SAMPLES` limits the samples, `NT_SWEEP_JOBS` sets the threads, default 2).
+#[test]
+#[ignore = "minutes to hours: run by hand"]
+fn paper_mc_timing() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/paper-mc.toml");
+    let mut s = SweepSpec::from_file(&path).unwrap();
+    if let Ok(n) = std::env::var("NT_SWEEP_SAMPLES") {
+        let n: usize = n.parse().unwrap();
+        let mut f = s.file.clone();
+        f.monte_carlo.as_mut().unwrap().samples = n;
+        s = SweepSpec::from_sweep_file(f, path.parent().unwrap()).unwrap();
+    }
+    let jobs = std::env::var("NT_SWEEP_JOBS").map_or(2, |j| j.parse().unwrap());
+    let t0 = std::time::Instant::now();
+    let o = run_sweep(
+        &s,
+        &SweepOptions {
+            jobs: Some(jobs),
+            shard: None,
+            progress: true,
+        },
+    )
+    .unwrap();
+    let dt = t0.elapsed().as_secs_f64();
+    eprintln!(
+        "{} samples x {} controllers = {} runs in {dt:.1} s with {jobs} jobs ({:.3} s per run per job)",
+        s.n_samples(),
+        s.controllers().len(),
+        o.rows.len(),
+        dt * jobs as f64 / o.rows.len() as f64
+    );
+    for c in &o.summaries {
+        eprintln!(
+            "{}: success {:?}, statuses {:?}",
+            c.controller, c.success_rate, c.statuses
+        );
+    }
+    if let Ok(out) = std::env::var("NT_SWEEP_OUT") {
+        write_outputs(Path::new(&out), &o).unwrap();
+    }
+}
