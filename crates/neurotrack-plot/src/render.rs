@@ -540,7 +540,11 @@ where
 
     let tick_font = (crate::FONT_FAMILY, m.tick).into_font().color(&BLACK);
     let desc_font = (crate::FONT_FAMILY, m.desc).into_font().color(&BLACK);
-    let fmt = |v: &f64| fmt_tick(*v);
+    // On linear axes a tick at "zero" may come out as +-2e-16 from the tick arithmetic: print 0.
+    let snap = |v: f64| if v.abs() < 1e-12 { 0.0 } else { v };
+    let fmt = |v: &f64| fmt_tick(snap(*v));
+    let y_log = l.panel.y_log;
+    let yfmt = move |v: &f64| fmt_tick(if y_log { *v } else { snap(*v) });
     chart
         .configure_mesh()
         .x_desc(l.panel.x_label.as_str())
@@ -550,7 +554,7 @@ where
         .x_labels(l.ticks.0)
         .y_labels(l.ticks.1)
         .x_label_formatter(&fmt)
-        .y_label_formatter(&fmt)
+        .y_label_formatter(&yfmt)
         .bold_line_style(RGBColor(215, 215, 215))
         .light_line_style(RGBColor(240, 240, 240))
         .axis_style(BLACK)
