@@ -55,6 +55,8 @@ fn err_json(e: &DesignError) -> Value {
 /// Run the design of a scenario.
 pub fn design(scn: &Scenario) -> Result<Design> {
     let checked = scn.check()?;
+    // The identifier's parameters (A0 Hurwitz, alpha > 0, P > 0, ...) are validated as for a run.
+    scn.dnn_ism("dnn-ism", &checked)?;
     let d = &scn.controllers.dnn_ism.dnn;
     let cfg = &scn.design;
     let field = |f: &str| format!("design.{f}");
