@@ -220,3 +220,40 @@ fn plant_matches_circular_arc() {
         "{p:?} vs ({x}, {y}, {th})"
     );
 }
+
+// Why (30) as printed is a typo: on a straight line (omega_d = 0) with a pure lateral offset
+// (e1 = e2 = 0, e3 != 0) the printed law has e3 nowhere, so e' = 0: the offset is an equilibrium
+// and is never corrected; the standard law (with e3 sc(e1)) removes it.
+#[test]
+fn printed_c30_never_corrects_a_lateral_offset() {
+    let line = Line {
+        start: Vector2::new(0.0, 0.0),
+        speed: 0.3,
+        heading: 0.0,
+    };
+    let run = |as_printed: bool| {
+        let mut c = cfg(Disturbance::zero(), Disturbance::zero());
+        c.pose0 = Pose::new(0.0, -0.2, 0.0);
+        let ctl = Maghenem {
+            as_printed,
+            ..Maghenem::paper()
+        };
+        let mut sim = Simulator::new(line, ctl, c).unwrap();
+        let mut last = sim.sample().unwrap();
+        for _ in 0..20_000 {
+            sim.advance().unwrap();
+            last = sim.sample().unwrap();
+        }
+        last.e
+    };
+    let printed = run(true);
+    assert!(
+        (printed[2] - 0.2).abs() < 1e-9,
+        "printed law moved e3: {printed}"
+    );
+    let standard = run(false);
+    assert!(
+        standard.norm() < 0.02,
+        "standard law left {standard} of the 0.2 m offset"
+    );
+}
