@@ -240,7 +240,7 @@ fn printed_c30_never_corrects_a_lateral_offset() {
         };
         let mut sim = Simulator::new(line, ctl, c).unwrap();
         let mut last = sim.sample().unwrap();
-        for _ in 0..20_000 {
+        for _ in 0..60_000 {
             sim.advance().unwrap();
             last = sim.sample().unwrap();
         }
