@@ -50,31 +50,39 @@ fn reference_series(run: &RunResult, name: &str, f: impl Fn(&Row) -> f64) -> Ser
         .style(LineStyle::Dashed)
 }
 
+/// The components of Fig. 2: unit, `e_i`, `e_hat_i`.
+const FIG2_COMPONENTS: [(&str, Column, Column); 3] = [
+    ("rad", |r| r.e1, |r| r.e_hat1),
+    ("m", |r| r.e2, |r| r.e_hat2),
+    ("m", |r| r.e3, |r| r.e_hat3),
+];
+
+/// One panel of Fig. 2: `e_i` (dotted blue) and `e_hat_i` (solid red) of `run`.
+fn fig2_panel(run: &RunResult, i: usize, title: String, names: [String; 2]) -> Panel {
+    let (unit, e, eh) = FIG2_COMPONENTS[i];
+    let t = col(&run.series, |r| r.t);
+    let [n_e, n_eh] = names;
+    Panel::new(title)
+        .labels("t [s]", format!("e{} [{unit}]", i + 1))
+        .series(
+            Series::new(n_e, t.clone(), col(&run.series, e))
+                .color(colors::BLUE)
+                .dotted(),
+        )
+        .series(Series::new(n_eh, t, col(&run.series, eh)).color(colors::RED))
+}
+
 /// Fig. 2: `e_i` (dotted blue) against `e_hat_i` (solid red).
 pub fn fig2_identification(run: &RunResult, title: &str) -> Figure {
-    let mut fig = Figure::new(title, 1200, 900).grid(3, 1);
-    let comps: [(&str, Column, Column); 3] = [
-        ("rad", |r| r.e1, |r| r.e_hat1),
-        ("m", |r| r.e2, |r| r.e_hat2),
-        ("m", |r| r.e3, |r| r.e_hat3),
-    ];
-    for (i, (unit, e, eh)) in comps.into_iter().enumerate() {
-        let t = col(&run.series, |r| r.t);
-        fig = fig.panel(
-            Panel::new(format!("e{} and its estimate", i + 1))
-                .labels("t [s]", format!("e{} [{unit}]", i + 1))
-                .series(
-                    Series::new(format!("e{} (real)", i + 1), t.clone(), col(&run.series, e))
-                        .color(colors::BLUE)
-                        .dotted(),
-                )
-                .series(
-                    Series::new(format!("e_hat{} (DNN)", i + 1), t, col(&run.series, eh))
-                        .color(colors::RED),
-                ),
-        );
-    }
-    fig
+    (0..3).fold(Figure::new(title, 1200, 900).grid(3, 1), |fig, i| {
+        let k = i + 1;
+        fig.panel(fig2_panel(
+            run,
+            i,
+            format!("e{k} and its estimate"),
+            [format!("e{k} (real)"), format!("e_hat{k} (DNN)")],
+        ))
+    })
 }
 
 /// Fig. 2 for two runs side by side (left `a`, right `b`).
@@ -85,27 +93,16 @@ pub fn fig2_side_by_side(a: &RunResult, b: &RunResult) -> Figure {
         1000,
     )
     .grid(3, 2);
-    let comps: [(&str, Column, Column); 3] = [
-        ("rad", |r| r.e1, |r| r.e_hat1),
-        ("m", |r| r.e2, |r| r.e_hat2),
-        ("m", |r| r.e3, |r| r.e_hat3),
-    ];
-    for (i, (unit, e, eh)) in comps.into_iter().enumerate() {
-        for (run, which) in [(a, &a.preset), (b, &b.preset)] {
-            let t = col(&run.series, |r| r.t);
-            fig = fig.panel(
-                Panel::new(format!("{which}: e{}", i + 1))
-                    .labels("t [s]", format!("e{} [{unit}]", i + 1))
-                    .series(
-                        Series::new(format!("e{}", i + 1), t.clone(), col(&run.series, e))
-                            .color(colors::BLUE)
-                            .dotted(),
-                    )
-                    .series(
-                        Series::new(format!("e_hat{}", i + 1), t, col(&run.series, eh))
-                            .color(colors::RED),
-                    ),
-            );
+    for i in 0..3 {
+        let k = i + 1;
+        for run in [a, b] {
+            let title = format!("{}: e{k}", run.preset);
+            fig = fig.panel(fig2_panel(
+                run,
+                i,
+                title,
+                [format!("e{k}"), format!("e_hat{k}")],
+            ));
         }
     }
     fig
