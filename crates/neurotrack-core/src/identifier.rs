@@ -1,7 +1,7 @@
 //! The DNN identifier of the tracking error, eq. (13), with the barrier learning laws, eq. (14).
 
 use crate::ode::OdeState;
-use crate::sigmoid::{Sigmoid1, Sigmoid2};
+use crate::sigmoid::{ExpCache, Sigmoid1, Sigmoid2};
 use nalgebra::{Matrix2, Matrix3, Matrix3x2, Vector2, Vector3};
 
 /// Parameters of the identifier (13)-(14).
@@ -99,8 +99,10 @@ impl DnnParams {
     /// `sigma1(e)`, `sigma2(e)` with the pole monitor data.
     #[inline]
     pub fn activations(&self, e: &Vector3<f64>) -> Activations {
-        let (s1, m1, n1) = self.sigma1.eval(e);
-        let (s2, m2, n2) = self.sigma2.eval(e);
+        // One exp per distinct c vector across both activations (bit-identical results).
+        let mut cache = ExpCache::new();
+        let (s1, m1, n1) = self.sigma1.eval_with(e, &mut cache);
+        let (s2, m2, n2) = self.sigma2.eval_with(e, &mut cache);
         Activations {
             s1,
             s2,

@@ -31,6 +31,7 @@
 // `!(x < bound)` is used on purpose: it is true for NaN, which must fail the check too.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod control_loop;
 pub mod controllers;
 pub mod disturbance;
 pub mod error;
@@ -46,6 +47,7 @@ pub mod sim;
 
 /// The most used items.
 pub mod prelude {
+    pub use crate::control_loop::{ControlLoop, LoopConfig, LoopError, MeasurementHold};
     pub use crate::controllers::{
         Context, Controller, Diagnostics, DnnIsm, DnnIsmOptions, Fault, Kanayama, Maghenem,
         Reading, SuperTwisting, SwitchLaw,

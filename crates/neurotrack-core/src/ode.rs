@@ -93,10 +93,40 @@ pub fn rk4_step<S, E>(
 where
     S: OdeState,
 {
-    let k1 = f(t, y)?;
-    let k2 = f(t + 0.5 * h, &y.axpy(0.5 * h, &k1))?;
-    let k3 = f(t + 0.5 * h, &y.axpy(0.5 * h, &k2))?;
-    let k4 = f(t + h, &y.axpy(h, &k3))?;
+    rk4_step_staged(t, h, y, |_, t, y| f(t, y))
+}
+
+/// The stages of [`rk4_step_staged`]: which of the three distinct times of an RK4 step a stage
+/// evaluates at.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// `k1`, at `t`.
+    Start,
+    /// `k2`, at `t + h/2`.
+    Mid1,
+    /// `k3`, at `t + h/2` (the same time as [`Stage::Mid1`], bit for bit).
+    Mid2,
+    /// `k4`, at `t + h`.
+    End,
+}
+
+/// [`rk4_step`] whose vector field also receives the [`Stage`], so that time-only terms (the
+/// reference, the disturbances) can be evaluated once per distinct time and `k1` can reuse what
+/// was computed at `(t, y)` already. The arithmetic is exactly that of [`rk4_step`].
+#[inline]
+pub fn rk4_step_staged<S, E>(
+    t: f64,
+    h: f64,
+    y: &S,
+    mut f: impl FnMut(Stage, f64, &S) -> Result<S, E>,
+) -> Result<S, E>
+where
+    S: OdeState,
+{
+    let k1 = f(Stage::Start, t, y)?;
+    let k2 = f(Stage::Mid1, t + 0.5 * h, &y.axpy(0.5 * h, &k1))?;
+    let k3 = f(Stage::Mid2, t + 0.5 * h, &y.axpy(0.5 * h, &k2))?;
+    let k4 = f(Stage::End, t + h, &y.axpy(h, &k3))?;
     let h6 = h / 6.0;
     Ok(y.axpy(h6, &k1)
         .axpy(2.0 * h6, &k2)

@@ -8,7 +8,7 @@
 use crate::controllers::{Context, Controller, Diagnostics, Fault};
 use crate::disturbance::Disturbance;
 use crate::noise::normal;
-use crate::ode::{rk4_step, OdeState};
+use crate::ode::{rk4_step_staged, OdeState, Stage};
 use crate::plant::{unicycle_rate, Input, Pose};
 use crate::reference::{sample, Path, RefSample};
 use nalgebra::{Vector2, Vector3, Vector4};
@@ -110,7 +110,20 @@ pub struct Simulator<P: Path, C: Controller> {
     /// `(x, y, theta, theta_d)`.
     plant: Vector4<f64>,
     ctrl: C::State,
-    held: Option<(Input, C::Hold, Vector3<f64>)>,
+    held: Option<Held<C::Hold>>,
+}
+
+/// What [`Simulator::sample`] leaves for [`Simulator::advance`]: the held input, and what was
+/// computed at `(t_k, state_k)`, which is exactly where RK4's first stage evaluates.
+#[derive(Clone, Copy)]
+struct Held<H> {
+    input: Input,
+    hold: H,
+    noise: Option<Vector3<f64>>,
+    /// The controller's context at `t_k` (the same one RK4's `k1` would build).
+    ctx: Context,
+    /// `(d1(t_k), d2(t_k))`.
+    d: Vector2<f64>,
 }
 
 /// Largest magnitude of any state before the run counts as diverged.
@@ -171,26 +184,40 @@ impl<P: Path, C: Controller> Simulator<P, C> {
     }
 
     #[inline]
-    fn noise_at(cfg: &SimConfig, k: u64) -> Vector3<f64> {
-        match &cfg.noise {
-            Some(n) => Vector3::new(
+    fn noise_at(cfg: &SimConfig, k: u64) -> Option<Vector3<f64>> {
+        cfg.noise.as_ref().map(|n| {
+            Vector3::new(
                 n.std[0] * normal(n.seed, k, 0),
                 n.std[1] * normal(n.seed, k, 1),
                 n.std[2] * normal(n.seed, k, 2),
-            ),
-            None => Vector3::zeros(),
+            )
+        })
+    }
+
+    /// The measured pose: the true pose plus the noise, if any.
+    #[inline(always)]
+    fn measured(plant: &Vector4<f64>, noise: &Option<Vector3<f64>>) -> Pose {
+        match noise {
+            Some(n) => Pose::new(plant[0] + n[0], plant[1] + n[1], plant[2] + n[2]),
+            None => Pose::new(plant[0], plant[1], plant[2]),
         }
     }
 
     #[inline]
-    fn context(path: &P, t: f64, plant: &Vector4<f64>, noise: &Vector3<f64>) -> Context {
+    fn context(path: &P, t: f64, plant: &Vector4<f64>, noise: &Option<Vector3<f64>>) -> Context {
         let r = sample(path, t, plant[3]);
-        let pose = Pose::new(
-            plant[0] + noise[0],
-            plant[1] + noise[1],
-            plant[2] + noise[2],
-        );
-        Context::new(t, pose, r)
+        Context::new(t, Self::measured(plant, noise), r)
+    }
+
+    /// The time-only part of a reference sample (`theta_d` comes from the state).
+    #[inline(always)]
+    fn reference_at(path: &P, t: f64) -> RefSample {
+        sample(path, t, 0.0)
+    }
+
+    #[inline(always)]
+    fn disturbance_at(cfg: &SimConfig, t: f64) -> Vector2<f64> {
+        Vector2::new(cfg.d1.value(t), cfg.d2.value(t))
     }
 
     /// Sample the controller at `t_k` and hold its input; returns the record of `t_k`.
@@ -213,16 +240,28 @@ impl<P: Path, C: Controller> Simulator<P, C> {
                 reason: StopReason::Diverged,
             });
         }
-        self.held = Some((input, hold, noise));
         let pose = self.pose();
         let r = ctx.r;
+        let d = Self::disturbance_at(&self.cfg, t);
+        // Without noise the measured pose is the true pose, and so is the error.
+        let e = match noise {
+            Some(_) => crate::error::tracking_error(&pose, &r),
+            None => ctx.e,
+        };
+        self.held = Some(Held {
+            input,
+            hold,
+            noise,
+            ctx,
+            d,
+        });
         Ok(StepRecord {
             t,
             pose,
             r,
-            e: crate::error::tracking_error(&pose, &r),
+            e,
             input,
-            d: Vector2::new(self.cfg.d1.value(t), self.cfg.d2.value(t)),
+            d,
             diag: self.controller.diagnostics(),
         })
     }
@@ -234,21 +273,59 @@ impl<P: Path, C: Controller> Simulator<P, C> {
     /// If called before [`Self::sample`].
     #[inline]
     pub fn advance(&mut self) -> Result<(), SimFault> {
-        let (input, hold, noise) = self.held.expect("sample() must precede advance()");
+        let held = self.held.expect("sample() must precede advance()");
+        let (input, hold, noise) = (held.input, held.hold, held.noise);
         let t0 = self.time();
         let dt = self.cfg.dt;
         let (path, ctrl, cfg) = (&self.path, &self.controller, &self.cfg);
         let y0 = (self.plant, self.ctrl);
-        let f = |t: f64, y: &(Vector4<f64>, C::State)| -> Result<(Vector4<f64>, C::State), Fault> {
-            let pl = &y.0;
-            let d = Vector2::new(cfg.d1.value(t), cfg.d2.value(t));
-            let pose = Pose::new(pl[0], pl[1], pl[2]);
-            let rate = unicycle_rate(&pose, &input, &d);
-            let ctx = Self::context(path, t, pl, &noise);
-            let xc = ctrl.rate(&ctx, &y.1, &hold, &input)?;
-            Ok((Vector4::new(rate[0], rate[1], rate[2], ctx.r.omega_d), xc))
-        };
-        let y1 = rk4_step(t0, dt, &y0, f).map_err(|fault| SimFault {
+        // The time-only terms at RK4's three distinct times: t0 (from the sample), t0 + dt/2
+        // (stages 2 and 3) and t0 + dt, computed with the same expressions as `rk4_step_staged`.
+        let (t_mid, t_end) = (t0 + 0.5 * dt, t0 + dt);
+        let r_mid = Self::reference_at(path, t_mid);
+        let r_end = Self::reference_at(path, t_end);
+        let d_mid = Self::disturbance_at(cfg, t_mid);
+        let d_end = Self::disturbance_at(cfg, t_end);
+        // `$measured` maps the true pose to the measured one. The vector field is expanded once
+        // per case so that without noise the compiler sees one pose and computes sin/cos(theta)
+        // once for eq. (1) and eq. (4).
+        macro_rules! stages {
+            ($measured:expr) => {
+                |stage: Stage,
+                 t: f64,
+                 y: &(Vector4<f64>, C::State)|
+                 -> Result<(Vector4<f64>, C::State), Fault> {
+                    let pl = &y.0;
+                    let pose = Pose::new(pl[0], pl[1], pl[2]);
+                    let (ctx, d) = match stage {
+                        // k1 evaluates at (t_k, state_k): the sample's context, bit for bit.
+                        Stage::Start => (held.ctx, held.d),
+                        Stage::Mid1 | Stage::Mid2 | Stage::End => {
+                            let (mut r, d) = if stage == Stage::End {
+                                (r_end, d_end)
+                            } else {
+                                (r_mid, d_mid)
+                            };
+                            r.theta_d = pl[3];
+                            (Context::new(t, $measured(&pose), r), d)
+                        }
+                    };
+                    let rate = unicycle_rate(&pose, &input, &d);
+                    let xc = ctrl.rate(&ctx, &y.1, &hold, &input)?;
+                    Ok((Vector4::new(rate[0], rate[1], rate[2], ctx.r.omega_d), xc))
+                }
+            };
+        }
+        let y1 = match noise {
+            None => rk4_step_staged(t0, dt, &y0, stages!(|p: &Pose| *p)),
+            Some(n) => rk4_step_staged(
+                t0,
+                dt,
+                &y0,
+                stages!(|p: &Pose| Pose::new(p.x + n[0], p.y + n[1], p.theta + n[2])),
+            ),
+        }
+        .map_err(|fault| SimFault {
             t: t0,
             reason: StopReason::Controller(fault),
         })?;

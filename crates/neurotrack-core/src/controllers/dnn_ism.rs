@@ -13,8 +13,9 @@
 //! cannot track and why this one is the smallest change that does.
 
 use super::{Context, Controller, Diagnostics, Fault};
-use crate::error::{inputs_from_virtual, virtual_inputs};
-use crate::identifier::{DnnParams, DnnState, WeightMode};
+use crate::error::virtual_inputs;
+use crate::fmath::cos;
+use crate::identifier::{Activations, DnnParams, DnnState, WeightMode};
 use crate::ode::OdeState;
 use crate::plant::Input;
 use crate::sigmoid::DenominatorMonitor;
@@ -120,6 +121,17 @@ pub struct DnnIsm {
     monitor: DenominatorMonitor,
     last_negative: Option<u16>,
     diag: Diagnostics,
+    /// What the last sample computed from its `e` alone; RK4's first stage evaluates
+    /// [`Controller::rate`] at that same `e` and reuses it (bit-identical: pure functions of `e`).
+    sampled: Option<SampledAt>,
+}
+
+/// The `e`-only terms of the last sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct SampledAt {
+    e: Vector3<f64>,
+    act: Activations,
+    cos_e1: f64,
 }
 
 impl DnnIsm {
@@ -146,6 +158,7 @@ impl DnnIsm {
             monitor: DenominatorMonitor::default(),
             last_negative: None,
             diag: Diagnostics::default(),
+            sampled: None,
         }
     }
 
@@ -210,6 +223,7 @@ impl Controller for DnnIsm {
         self.surface_origin = self.surface_error(ctx, &x);
         self.monitor = DenominatorMonitor::default();
         self.last_negative = None;
+        self.sampled = None;
         Ok(x)
     }
 
@@ -244,7 +258,14 @@ impl Controller for DnnIsm {
         // (20) with GB = I.
         let u1 = -phi2 - self.switch(&s) * self.rho;
         let tau = u0 + u1;
-        let input = inputs_from_virtual(&ctx.e, &ctx.r, &tau);
+        // eq. (6) inverted, as `inputs_from_virtual`, keeping cos(e1) for the first RK4 stage.
+        let cos_e1 = cos(ctx.e[0]);
+        let input = Input::new(ctx.r.v_d * cos_e1 - tau[1], ctx.r.omega_d - tau[0]);
+        self.sampled = Some(SampledAt {
+            e: ctx.e,
+            act,
+            cos_e1,
+        });
         if !(input.v.is_finite() && input.omega.is_finite()) {
             return Err(Fault::NonFinite);
         }
@@ -267,8 +288,17 @@ impl Controller for DnnIsm {
         u0: &Vector2<f64>,
         input: &Input,
     ) -> Result<DnnIsmState, Fault> {
-        let tau = virtual_inputs(&ctx.e, &ctx.r, input);
-        let act = self.id.activations(&ctx.e);
+        let (tau, act) = match &self.sampled {
+            // The first RK4 stage: the sample's e (eq. (6) written out as `virtual_inputs`).
+            Some(p) if p.e == ctx.e => (
+                Vector2::new(ctx.r.omega_d - input.omega, ctx.r.v_d * p.cos_e1 - input.v),
+                p.act,
+            ),
+            _ => (
+                virtual_inputs(&ctx.e, &ctx.r, input),
+                self.id.activations(&ctx.e),
+            ),
+        };
         let id = self
             .id
             .rate(&ctx.e, &tau, &x.id, &act)
