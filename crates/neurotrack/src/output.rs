@@ -7,6 +7,16 @@ use std::path::Path;
 
 /// Write `bytes` to `path` atomically: a temporary sibling is written, flushed and renamed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomic_with(path, |w| w.write_all(bytes))
+}
+
+/// Write `path` atomically through a buffered writer: `fill` writes into a temporary sibling,
+/// which is flushed, synced and renamed over `path`; on any error the temporary file is removed
+/// and `path` is left as it was.
+pub fn write_atomic_with(
+    path: &Path,
+    fill: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> Result<()> {
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
@@ -18,8 +28,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         .to_string_lossy();
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
     let res = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
+        let mut w = std::io::BufWriter::with_capacity(1 << 16, std::fs::File::create(&tmp)?);
+        fill(&mut w)?;
+        let f = w.into_inner().map_err(|e| e.into_error())?;
         f.sync_all()?;
         std::fs::rename(&tmp, path)
     })();
@@ -30,18 +41,23 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(())
 }
 
-/// The CSV text of a run's series (header line first).
-pub fn series_csv(result: &RunResult) -> Result<Vec<u8>> {
-    let mut w = csv::Writer::from_writer(Vec::with_capacity(result.series.len() * 200));
+/// Stream a run's series as CSV (header line first) into `w`.
+pub fn write_series_csv<W: std::io::Write>(result: &RunResult, w: W) -> std::io::Result<()> {
+    let mut w = csv::Writer::from_writer(w);
     if result.series.is_empty() {
-        w.write_record(CSV_HEADER)
-            .map_err(|e| Error::io("timeseries.csv", e))?;
+        w.write_record(CSV_HEADER)?;
     }
     for row in &result.series {
-        w.serialize(row)
-            .map_err(|e| Error::io("timeseries.csv", e))?;
+        w.serialize(row)?;
     }
-    w.into_inner().map_err(|e| Error::io("timeseries.csv", e))
+    w.flush()
+}
+
+/// The CSV text of a run's series (header line first), in memory.
+pub fn series_csv(result: &RunResult) -> Result<Vec<u8>> {
+    let mut out = Vec::with_capacity(result.series.len() * 200);
+    write_series_csv(result, &mut out).map_err(|e| Error::io("timeseries.csv", e))?;
+    Ok(out)
 }
 
 /// The columns of timeseries.csv.
@@ -59,8 +75,6 @@ pub fn json_bytes<T: serde::Serialize>(v: &T) -> Vec<u8> {
 
 /// Write `timeseries.csv` and `metrics.json` of a run into `dir`.
 pub fn write_run(dir: &Path, result: &RunResult) -> Result<()> {
-    let csv = series_csv(result)?;
-    let json = json_bytes(result);
-    write_atomic(&dir.join("timeseries.csv"), &csv)?;
-    write_atomic(&dir.join("metrics.json"), &json)
+    write_atomic_with(&dir.join("timeseries.csv"), |w| write_series_csv(result, w))?;
+    write_atomic(&dir.join("metrics.json"), &json_bytes(result))
 }

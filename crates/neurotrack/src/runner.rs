@@ -319,6 +319,9 @@ impl DiagAccumulator {
     }
 }
 
+/// The largest number of rows a run keeps in memory (about 3.4 GB); sweeps keep none.
+pub const MAX_SERIES_ROWS: usize = 20_000_000;
+
 /// Run a scenario with the named controller.
 pub fn run(scn: &Scenario, controller: &str, opts: RunOptions) -> Result<RunResult> {
     let checked = scn.check()?;
@@ -332,6 +335,16 @@ pub fn run_checked(
     controller: &str,
     opts: RunOptions,
 ) -> Result<RunResult> {
+    let rows = (scn.duration / scn.dt).round() + 1.0;
+    if opts.keep_series && rows > MAX_SERIES_ROWS as f64 {
+        return Err(crate::Error::config(
+            "duration",
+            format!(
+                "keeping the time series of {rows:.3e} steps would take {:.1} GB (the limit is {MAX_SERIES_ROWS} rows): shorten duration or increase dt",
+                rows * std::mem::size_of::<Row>() as f64 / 1e9
+            ),
+        ));
+    }
     let c = &scn.controllers;
     Ok(match controller {
         "dnn-ism" | "dnn-ism-bl" | "ism" => {

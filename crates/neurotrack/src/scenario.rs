@@ -770,6 +770,9 @@ fn check_finite(v: &toml::Value, path: &str) -> Result<()> {
     }
 }
 
+/// The longest horizon accepted, s (about 11.6 days of robot time).
+pub const MAX_DURATION: f64 = 1e6;
+
 /// The shortest horizon over which the reference's `v_max` and `omega_max` are scanned for the
 /// derived `rho` and the LMI design, s.
 pub const BOUNDS_HORIZON: f64 = 120.0;
@@ -990,6 +993,12 @@ impl Scenario {
         }
         if !(self.dt > 0.0) {
             return Err(err("dt", "must be > 0"));
+        }
+        if self.duration > MAX_DURATION {
+            return Err(err(
+                "duration",
+                format!("must be <= {MAX_DURATION} s (the reference is checked on a 10 ms grid)"),
+            ));
         }
         if self.dt > self.duration {
             return Err(err(
