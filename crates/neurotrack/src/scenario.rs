@@ -1055,20 +1055,7 @@ impl Scenario {
                 ));
             }
         }
-        let scan_step = self.dt.min(0.01);
-        let (vmin, tmin, _, _) = scan_velocities(&path, self.duration, scan_step);
-        // The bounds used to derive rho and the design do not depend on the run length: they are
-        // taken over at least BOUNDS_HORIZON seconds (a run of 2 s and one of 60 s use the same
-        // controller).
-        let (_, _, vmax, wmax) = if matches!(path, RefPath::Spline(_)) {
-            scan_velocities(&path, self.duration, scan_step)
-        } else {
-            scan_velocities(
-                &path,
-                self.duration.max(BOUNDS_HORIZON),
-                scan_step.max(1e-3),
-            )
-        };
+        let (vmin, tmin, vmax, wmax) = self.reference_scan(&path);
         if !(vmin > 1e-9) {
             return Err(err(
                 "reference",
@@ -1214,6 +1201,41 @@ impl Scenario {
             ));
         }
         Ok(())
+    }
+
+    /// `(v_min, t_at_v_min)` over `[0, T]` (Assumption 2) and `(v_max, omega_max)` over
+    /// `[0, max(T, BOUNDS_HORIZON)]` (for rho and the design, so they do not depend on the run
+    /// length). The scans cost up to ~10^5 reference evaluations; sweeps check thousands of
+    /// scenarios that share a reference, so results are memoised by (reference, T, dt).
+    fn reference_scan(&self, path: &RefPath) -> (f64, f64, f64, f64) {
+        use std::collections::HashMap;
+        use std::sync::{Mutex, OnceLock};
+        type Key = (String, u64, u64);
+        static CACHE: OnceLock<Mutex<HashMap<Key, (f64, f64, f64, f64)>>> = OnceLock::new();
+        let key = (
+            format!("{:?}", self.reference),
+            self.duration.to_bits(),
+            self.dt.to_bits(),
+        );
+        let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
+        if let Some(v) = cache.lock().ok().and_then(|c| c.get(&key).copied()) {
+            return v;
+        }
+        let scan_step = self.dt.min(0.01);
+        let (vmin, tmin, _, _) = scan_velocities(path, self.duration, scan_step);
+        let (_, _, vmax, wmax) = if matches!(path, RefPath::Spline(_)) {
+            scan_velocities(path, self.duration, scan_step)
+        } else {
+            scan_velocities(path, self.duration.max(BOUNDS_HORIZON), scan_step.max(1e-3))
+        };
+        let v = (vmin, tmin, vmax, wmax);
+        if let Ok(mut c) = cache.lock() {
+            if c.len() > 4096 {
+                c.clear();
+            }
+            c.insert(key, v);
+        }
+        v
     }
 
     fn reference_speed(&self) -> f64 {
