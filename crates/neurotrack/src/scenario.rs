@@ -1211,7 +1211,8 @@ impl Scenario {
         use std::collections::HashMap;
         use std::sync::{Mutex, OnceLock};
         type Key = (String, u64, u64);
-        static CACHE: OnceLock<Mutex<HashMap<Key, (f64, f64, f64, f64)>>> = OnceLock::new();
+        type Scan = (f64, f64, f64, f64);
+        static CACHE: OnceLock<Mutex<HashMap<Key, Scan>>> = OnceLock::new();
         let key = (
             format!("{:?}", self.reference),
             self.duration.to_bits(),
