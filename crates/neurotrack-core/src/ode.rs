@@ -1,6 +1,6 @@
 //! The classical fourth-order Runge-Kutta step over any state with vector-space operations.
 
-use nalgebra::{Matrix2, Matrix3, SVector, Vector2, Vector3};
+use nalgebra::SMatrix;
 
 /// A state that RK4 can integrate: a finite-dimensional real vector space, stored by value.
 pub trait OdeState: Copy {
@@ -12,7 +12,8 @@ pub trait OdeState: Copy {
     fn max_abs(&self) -> f64;
 }
 
-impl<const N: usize> OdeState for SVector<f64, N> {
+/// Every fixed-size matrix (vectors included) is a state.
+impl<const R: usize, const C: usize> OdeState for SMatrix<f64, R, C> {
     #[inline(always)]
     fn axpy(&self, h: f64, k: &Self) -> Self {
         self + k * h
@@ -26,32 +27,6 @@ impl<const N: usize> OdeState for SVector<f64, N> {
         self.iter().fold(0.0, |m, x| m.max(x.abs()))
     }
 }
-
-macro_rules! ode_state_matrix {
-    ($($t:ty),*) => {$(
-        impl OdeState for $t {
-            #[inline(always)]
-            fn axpy(&self, h: f64, k: &Self) -> Self {
-                self + k * h
-            }
-            #[inline]
-            fn all_finite(&self) -> bool {
-                self.iter().all(|x| x.is_finite())
-            }
-            #[inline]
-            fn max_abs(&self) -> f64 {
-                self.iter().fold(0.0, |m, x| m.max(x.abs()))
-            }
-        }
-    )*};
-}
-ode_state_matrix!(Matrix2<f64>, Matrix3<f64>);
-// Vector2/Vector3 are SVector<f64, N> and covered above.
-const _: fn() = || {
-    fn is_state<S: OdeState>() {}
-    is_state::<Vector2<f64>>();
-    is_state::<Vector3<f64>>();
-};
 
 impl OdeState for () {
     #[inline(always)]

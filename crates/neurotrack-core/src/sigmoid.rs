@@ -154,6 +154,11 @@ impl Default for DenominatorMonitor {
     }
 }
 
+/// `sum_k f(entry_k)^2`, `None` if `f` is `None` for some entry (a singular sigmoid).
+fn sum_sq(entries: &[SigmoidEntry], f: impl Fn(&SigmoidEntry) -> Option<f64>) -> Option<f64> {
+    entries.iter().map(|e| f(e).map(|x| x * x)).sum()
+}
+
 /// The matrix activation `sigma1 : R^3 -> R^{3x3}` of eq. (10), entry-wise eq. (11).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sigmoid1 {
@@ -234,18 +239,12 @@ impl Sigmoid1 {
 
     /// `sigma1^+ = sup ||sigma1||_F^2` (eq. (12)), `None` if some entry is singular.
     pub fn sup_norm_sq(&self) -> Option<f64> {
-        self.entries
-            .iter()
-            .map(|e| e.sup_abs().map(|s| s * s))
-            .sum()
+        sum_sq(&self.entries, SigmoidEntry::sup_abs)
     }
 
     /// `L_sigma1` with `||sigma1(z2) - sigma1(z1)||_F^2 <= L ||z2 - z1||^2` (eq. (12)).
     pub fn lipschitz_sq(&self) -> Option<f64> {
-        self.entries
-            .iter()
-            .map(|e| e.lipschitz().map(|l| l * l))
-            .sum()
+        sum_sq(&self.entries, SigmoidEntry::lipschitz)
     }
 }
 
@@ -284,18 +283,12 @@ impl Sigmoid2 {
 
     /// `sigma2^+ = sup ||sigma2||^2` (eq. (12)), `None` if some entry is singular.
     pub fn sup_norm_sq(&self) -> Option<f64> {
-        self.entries
-            .iter()
-            .map(|e| e.sup_abs().map(|s| s * s))
-            .sum()
+        sum_sq(&self.entries, SigmoidEntry::sup_abs)
     }
 
     /// `L_sigma2` with `||sigma2(z2) - sigma2(z1)||^2 <= L ||z2 - z1||^2` (eq. (12)).
     pub fn lipschitz_sq(&self) -> Option<f64> {
-        self.entries
-            .iter()
-            .map(|e| e.lipschitz().map(|l| l * l))
-            .sum()
+        sum_sq(&self.entries, SigmoidEntry::lipschitz)
     }
 
     /// The `c` vectors as rows of a 2x3 matrix.
