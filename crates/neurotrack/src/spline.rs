@@ -6,6 +6,9 @@ use nalgebra::Vector2;
 use neurotrack_core::reference::{Curve, CurvePoint, Path};
 use std::sync::Arc;
 
+/// Largest waypoint coordinate accepted, m.
+pub const MAX_COORDINATE: f64 = 1e6;
+
 /// Natural cubic spline through `(u_i, p_i)`, `p` in R^2, with `p'' = 0` at both ends.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WaypointSpline {
@@ -26,6 +29,15 @@ impl WaypointSpline {
         }
         if !(speed > 0.0) {
             return Err(Error::config("reference.speed", "must be > 0"));
+        }
+        if let Some(i) = points
+            .iter()
+            .position(|q| !q.iter().all(|x| x.abs() <= MAX_COORDINATE))
+        {
+            return Err(Error::config(
+                field,
+                format!("waypoint {i} is not a finite coordinate within +-{MAX_COORDINATE} m"),
+            ));
         }
         let p: Vec<Vector2<f64>> = points.iter().map(|q| Vector2::new(q[0], q[1])).collect();
         let mut u = vec![0.0];
