@@ -139,3 +139,17 @@ proptest! {
         }
     }
 }
+
+// Waypoints far outside any robot's workspace (a fuzz finding: 1e89 m gave NaN velocities) are
+// refused with the field named, before any arithmetic can overflow.
+#[test]
+fn waypoints_must_be_finite_and_bounded() {
+    for bad in [1e89, f64::INFINITY] {
+        let e = WaypointSpline::new(&[[0.0, 0.0], [bad, 1.0], [2.0, 0.0]], 0.3).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.contains("reference.points") && msg.contains("waypoint 1"),
+            "{msg}"
+        );
+    }
+}
