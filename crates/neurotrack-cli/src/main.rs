@@ -227,11 +227,7 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             duration,
             force,
         } => {
-            let opts = neurotrack::paper::PaperOptions {
-                duration,
-                force,
-                progress: true,
-            };
+            let opts = neurotrack::paper::PaperOptions { duration, force };
             let started = std::time::Instant::now();
             let design = neurotrack::design::design(&neurotrack::Scenario::preset("paper")?)?;
             let outcome =
@@ -372,9 +368,4 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
     }
-}
-
-#[allow(dead_code)]
-fn _assert_error_is_std(e: Error) -> Box<dyn std::error::Error> {
-    Box::new(e)
 }

@@ -364,11 +364,10 @@ mod tests {
     use super::*;
     use crate::controllers::{DnnIsm, Kanayama, Maghenem, Reading, SuperTwisting};
     use crate::disturbance::Disturbance;
-    use crate::identifier::{DnnParams, WeightMode};
+    use crate::identifier::DnnParams;
     use crate::ode::rk4_step;
     use crate::plant::unicycle_rate;
     use crate::reference::{sample, Lissajous, Path};
-    use crate::sigmoid::{CMapping, Sigmoid1, Sigmoid2};
     use crate::sim::{SimConfig, Simulator};
     use nalgebra::{Matrix2, Matrix3, Vector2, Vector4};
 
@@ -382,16 +381,8 @@ mod tests {
 
     fn dnn_ism_with_p(p: f64) -> DnnIsm {
         let id = DnnParams {
-            a0: Matrix3::new(-10.0, 0.0, 0.0, 0.0, -10.0, 0.0, 0.1833, 0.0, -10.0),
-            k1: Matrix3::identity() * 10.5,
-            k2: Matrix2::identity() * 10.7,
             p: Matrix3::identity() * p,
-            alpha: 1.0,
-            delta_bar: 15.0,
-            sigma1: Sigmoid1::paper(CMapping::Row),
-            sigma2: Sigmoid2::paper(),
-            injection: 0.0,
-            weights: WeightMode::Adaptive,
+            ..DnnParams::paper()
         };
         let w1 = Matrix3::new(0.12, 0.85, 0.43, 0.67, 0.05, 0.91, 0.38, 0.59, 0.24);
         let w2 = Matrix2::new(0.77, 0.31, 0.46, 0.92);

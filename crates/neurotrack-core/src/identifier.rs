@@ -96,6 +96,24 @@ pub struct Activations {
 }
 
 impl DnnParams {
+    /// The paper's identifier (Sec. IV-A), as in preset `paper`: `A0` as printed,
+    /// `K1 = 10.5 I`, `K2 = 10.7 I`, `P = 2800 I` (printed 280 I; docs/paper-notes.md, eq. (14)),
+    /// `alpha = 1` (not given), `Delta^+ = 15`, the printed sigmoids with the row mapping.
+    pub fn paper() -> Self {
+        Self {
+            a0: Matrix3::new(-10.0, 0.0, 0.0, 0.0, -10.0, 0.0, 0.1833, 0.0, -10.0),
+            k1: Matrix3::identity() * 10.5,
+            k2: Matrix2::identity() * 10.7,
+            p: Matrix3::identity() * 2800.0,
+            alpha: 1.0,
+            delta_bar: 15.0,
+            sigma1: Sigmoid1::paper(crate::sigmoid::CMapping::Row),
+            sigma2: Sigmoid2::paper(),
+            injection: 0.0,
+            weights: WeightMode::Adaptive,
+        }
+    }
+
     /// `sigma1(e)`, `sigma2(e)` with the pole monitor data.
     #[inline]
     pub fn activations(&self, e: &Vector3<f64>) -> Activations {

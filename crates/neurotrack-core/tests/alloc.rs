@@ -11,7 +11,7 @@ use std::cell::Cell;
 
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3, Vector4};
 use neurotrack_core::controllers::Controller;
-use neurotrack_core::identifier::{DnnParams, WeightMode};
+use neurotrack_core::identifier::DnnParams;
 use neurotrack_core::ode::rk4_step;
 use neurotrack_core::plant::unicycle_rate;
 use neurotrack_core::prelude::*;
@@ -74,18 +74,7 @@ fn config(noise: bool) -> SimConfig {
 
 /// The paper's DNN + ISM in the working reading (Sec. IV), initial weights fixed in [0, 1].
 fn paper_dnn_ism() -> DnnIsm {
-    let id = DnnParams {
-        a0: Matrix3::new(-10.0, 0.0, 0.0, 0.0, -10.0, 0.0, 0.1833, 0.0, -10.0),
-        k1: Matrix3::identity() * 10.5,
-        k2: Matrix2::identity() * 10.7,
-        p: Matrix3::identity() * 2800.0,
-        alpha: 1.0,
-        delta_bar: 15.0,
-        sigma1: Sigmoid1::paper(CMapping::Row),
-        sigma2: Sigmoid2::paper(),
-        injection: 0.0,
-        weights: WeightMode::Adaptive,
-    };
+    let id = DnnParams::paper();
     let w1 = Matrix3::new(0.12, 0.85, 0.43, 0.67, 0.05, 0.91, 0.38, 0.59, 0.24);
     let w2 = Matrix2::new(0.77, 0.31, 0.46, 0.92);
     DnnIsm::new(

@@ -22,8 +22,6 @@ pub struct PaperOptions {
     pub duration: Option<f64>,
     /// Overwrite a folder that holds other files.
     pub force: bool,
-    /// Show progress on a terminal.
-    pub progress: bool,
 }
 
 /// One labelled run of the reproduction.

@@ -349,13 +349,12 @@ pub fn run_checked(
     Ok(match controller {
         "dnn-ism" | "dnn-ism-bl" | "ism" => {
             let (ctl, warnings) = scn.dnn_ism(controller, checked)?;
-            let mut r = simulate(scn, checked, controller, ctl, opts);
+            let mut r = simulate(scn, controller, ctl, opts);
             r.warnings.extend(warnings);
             r
         }
         "c30" => simulate(
             scn,
-            checked,
             controller,
             Maghenem {
                 kx: c.c30.kx,
@@ -367,7 +366,6 @@ pub fn run_checked(
         ),
         "kanayama" => simulate(
             scn,
-            checked,
             controller,
             Kanayama {
                 kx: c.kanayama.kx,
@@ -378,7 +376,6 @@ pub fn run_checked(
         ),
         "super-twisting" => simulate(
             scn,
-            checked,
             controller,
             SuperTwisting {
                 k1: c.super_twisting.k1,
@@ -408,7 +405,6 @@ fn progress_bar(n: u64, show: bool) -> Option<indicatif::ProgressBar> {
 /// The closed loop for one controller type (monomorphised: no dynamic dispatch per step).
 pub fn simulate<C: Controller + Reporting>(
     scn: &Scenario,
-    checked: &Checked,
     name: &str,
     ctl: C,
     opts: RunOptions,
@@ -436,7 +432,7 @@ pub fn simulate<C: Controller + Reporting>(
         identification: None,
         sigmoid: None,
         rho: ctl.rho(),
-        warnings: checked.warnings.clone(),
+        warnings: Vec::new(),
         series: Vec::new(),
     };
     let bound = ctl.barrier_bound();

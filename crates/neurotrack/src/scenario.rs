@@ -713,7 +713,7 @@ fn parse_table(text: &str, what: &str) -> Result<toml::Table> {
     })
 }
 
-fn resolve(mut table: toml::Table, what: &str, depth: usize) -> Result<toml::Table> {
+fn resolve(mut table: toml::Table, depth: usize) -> Result<toml::Table> {
     let Some(base) = table.remove("base") else {
         return Ok(table);
     };
@@ -724,9 +724,8 @@ fn resolve(mut table: toml::Table, what: &str, depth: usize) -> Result<toml::Tab
         return Err(err("base", "presets inherit too deeply (a cycle?)"));
     }
     let text = preset_text(name)?;
-    let mut resolved = resolve(parse_table(text, name)?, name, depth + 1)?;
+    let mut resolved = resolve(parse_table(text, name)?, depth + 1)?;
     merge(&mut resolved, table);
-    let _ = what;
     Ok(resolved)
 }
 
@@ -780,8 +779,6 @@ pub const BOUNDS_HORIZON: f64 = 120.0;
 /// Everything derived from a validated scenario that a run needs, plus warnings.
 #[derive(Clone, Debug)]
 pub struct Checked {
-    /// Warnings (e.g. sigmoid poles accepted for the paper preset).
-    pub warnings: Vec<String>,
     /// `(lo, hi)` bounds of `d1` and `d2`.
     pub d_bounds: [(f64, f64); 2],
     /// `(v_min, v_max, omega_max)` of the reference over the horizon.
@@ -797,7 +794,7 @@ impl Scenario {
     /// Parse TOML text into a table with `base` resolved (presets merged in), not yet checked.
     /// Sweeps edit this table before turning it into a scenario with [`Self::from_table`].
     pub fn resolved_table(text: &str, what: &str) -> Result<toml::Table> {
-        resolve(parse_table(text, what)?, what, 0)
+        resolve(parse_table(text, what)?, 0)
     }
 
     /// A scenario from a resolved TOML table (no `base` key).
@@ -828,23 +825,12 @@ impl Scenario {
 
     /// The reference.
     pub fn path(&self) -> Result<RefPath> {
-        Ok(match &self.reference {
+        let curve = match &self.reference {
             ReferenceCfg::Waypoints { points, speed } => {
-                RefPath::Spline(Arc::new(WaypointSpline::new(points, *speed)?))
+                return Ok(RefPath::Spline(Arc::new(WaypointSpline::new(
+                    points, *speed,
+                )?)));
             }
-            _ => RefPath::Curve(self.curve()),
-        })
-    }
-
-    /// The reference as a core curve (waypoint paths are not curves: a line is returned for
-    /// them; use [`Self::path`]).
-    fn curve(&self) -> Curve {
-        match &self.reference {
-            ReferenceCfg::Waypoints { .. } => Curve::Line(Line {
-                start: Vector2::zeros(),
-                speed: 1.0,
-                heading: 0.0,
-            }),
             ReferenceCfg::Lissajous {
                 w0,
                 a_x,
@@ -887,7 +873,8 @@ impl Scenario {
                 speed_x: *speed_x,
                 start: Vector2::from(*start),
             }),
-        }
+        };
+        Ok(RefPath::Curve(curve))
     }
 
     fn channel(cfg: &ChannelCfg, field: &str) -> Result<Disturbance> {
@@ -987,7 +974,6 @@ impl Scenario {
     /// its field and rule. The DNN + ISM parameters are validated when that controller is built
     /// ([`Self::dnn_ism`]), so that a run of another controller does not depend on them.
     pub fn check(&self) -> Result<Checked> {
-        let warnings = Vec::new();
         if !(self.duration > 0.0) {
             return Err(err("duration", "must be > 0"));
         }
@@ -1097,7 +1083,6 @@ impl Scenario {
             return Err(err("controllers.super_twisting.k_lin", "must be >= 0"));
         }
         Ok(Checked {
-            warnings,
             d_bounds,
             ref_bounds: (vmin, vmax, wmax),
         })

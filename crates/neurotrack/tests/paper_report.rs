@@ -9,7 +9,6 @@ fn opts(force: bool) -> PaperOptions {
     PaperOptions {
         duration: Some(2.0),
         force,
-        progress: false,
     }
 }
 

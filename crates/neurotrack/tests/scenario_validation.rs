@@ -56,10 +56,10 @@ fn accept(over: &str) -> Scenario {
 fn paper_presets_are_valid() {
     for name in ["paper", "paper-as-printed"] {
         let scn = Scenario::preset(name).unwrap();
-        let c = scn.check().unwrap();
+        scn.check().unwrap();
         let r = short_run(&scn).unwrap();
         assert!(
-            !c.warnings.is_empty() || !r.warnings.is_empty(),
+            !r.warnings.is_empty(),
             "{name}: the paper's sigma1 poles must be reported as a warning"
         );
     }
