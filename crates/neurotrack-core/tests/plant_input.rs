@@ -49,3 +49,14 @@ fn unicycle_rate_is_eq_1() {
     assert!((r[1] - (1.0 + d2) * theta.sin() * v).abs() < tol);
     assert!((r[2] - (1.0 + d1) * omega).abs() < tol);
 }
+
+proptest! {
+    /// `Pose::from_vector` inverts `Pose::to_vector`, coordinate by coordinate.
+    #[test]
+    fn pose_vector_round_trip(x in -1e3f64..1e3, y in -1e3f64..1e3, theta in -10.0f64..10.0) {
+        let p = Pose::new(x, y, theta);
+        let v = p.to_vector();
+        prop_assert_eq!((v[0], v[1], v[2]), (x, y, theta));
+        prop_assert_eq!(Pose::from_vector(&v), p);
+    }
+}
