@@ -86,3 +86,37 @@ fn c30_standard_is_finite_at_zero_heading_error() {
     let u = input(&mut c, &ctx(Vector3::new(0.0, 0.3, -0.2), 0.5, 0.1));
     assert!(close(u.omega, 0.1 + 0.5 * 4.0 * -0.2), "omega {}", u.omega);
 }
+
+/// Both laws need positive gains; `validate` names the first gain that is not.
+#[test]
+fn validate_refuses_each_non_positive_gain() {
+    assert!(Maghenem::paper().validate().is_ok());
+    assert!(Kanayama::default().validate().is_ok());
+    for (i, field) in ["kx", "ky", "ktheta"].into_iter().enumerate() {
+        for bad in [0.0, -1.0, f64::NAN] {
+            let mut g = [4.0, 4.0, 4.0];
+            g[i] = bad;
+            let c = Maghenem {
+                kx: g[0],
+                ky: g[1],
+                ktheta: g[2],
+                as_printed: false,
+            };
+            assert_eq!(
+                c.validate().unwrap_err().field,
+                field,
+                "c30 {field} = {bad}"
+            );
+            let k = Kanayama {
+                kx: g[0],
+                ky: g[1],
+                ktheta: g[2],
+            };
+            assert_eq!(
+                k.validate().unwrap_err().field,
+                field,
+                "kanayama {field} = {bad}"
+            );
+        }
+    }
+}
