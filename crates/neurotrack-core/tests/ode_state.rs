@@ -47,3 +47,14 @@ fn matrices_count_every_entry() {
     m[(0, 1)] = f64::NAN;
     assert!(!m.all_finite());
 }
+
+/// The empty state (controllers without state) is finite and has norm 0, so a pair with it is
+/// its other half.
+#[test]
+fn the_empty_state_is_neutral() {
+    assert!(().all_finite());
+    assert_eq!(().max_abs(), 0.0);
+    let y = Vector3::new(-0.25, 0.125, 0.0);
+    assert_eq!((y, ()).max_abs(), 0.25);
+    assert_eq!(((), y).max_abs(), 0.25);
+}
