@@ -24,23 +24,42 @@ trap 'rm -rf "$work"' EXIT
 cargo build --release --quiet
 bin=target/release/neurotrack
 
-# 1. What the binaries link.
+# 1. What the binaries link. Three independent checks, none of which depends on whether
+#    libopenblas-dev (or any BLAS) happens to be installed on this machine:
+#    - readelf's NEEDED entries are written into the file by the linker: a dynamic link of
+#      libopenblas/liblapack/libgfortran is listed there whether or not the library is present;
+#    - ldd adds the libraries those pull in (a missing one still shows, as "not found");
+#    - nm: a static link would define LAPACK's internals (xerbla_, ilaenv_, dlamch_, dsytrd_, the
+#      tridiagonal solvers dsyevr_ calls), OpenBLAS's own entry points (openblas_*, gotoblas) or the
+#      Fortran runtime (_gfortran_*); the Rust provider defines none of them.
+#    The same function is run on the OpenBLAS build below and must fail there (a check that can fail).
+FOREIGN_SYMS=' (xerbla_|ilaenv_|dlamch_|dsytrd_|dstemr_|dormtr_|openblas_[a-z_]*|gotoblas[A-Za-z_]*|_gfortran_[a-z_]*)$'
 check_elf() {
-  local f=$1
-  if readelf -d "$f" | grep -E 'NEEDED' | grep -Eiq "$FOREIGN"; then
-    echo "FAIL: $f links a BLAS/LAPACK/Fortran library:" >&2
-    readelf -d "$f" | grep NEEDED >&2
-    return 1
+  local f=$1 quiet=${2:-}
+  local bad=0
+  readelf -d "$f" >"$work/readelf"
+  ldd "$f" >"$work/ldd"
+  { nm "$f" 2>/dev/null || true; nm -D "$f" 2>/dev/null || true; } >"$work/syms"
+  if grep -Eiq "NEEDED.*($FOREIGN)" "$work/readelf"; then
+    [ -n "$quiet" ] || { echo "FAIL: $f links a BLAS/LAPACK/Fortran library:" >&2; grep NEEDED "$work/readelf" >&2; }
+    bad=1
   fi
-  if ldd "$f" | grep -Eiq "$FOREIGN"; then
-    echo "FAIL: ldd $f:" >&2
-    ldd "$f" >&2
-    return 1
+  if grep -Eiq "$FOREIGN" "$work/ldd"; then
+    [ -n "$quiet" ] || { echo "FAIL: ldd $f:" >&2; cat "$work/ldd" >&2; }
+    bad=1
   fi
+  if grep -Eq "$FOREIGN_SYMS" "$work/syms"; then
+    [ -n "$quiet" ] || { echo "FAIL: $f defines or imports BLAS/LAPACK/Fortran internals:" >&2; grep -E "$FOREIGN_SYMS" "$work/syms" | head >&2; }
+    bad=1
+  fi
+  return $bad
 }
 check_elf "$bin"
+# (nm's output is saved first: `nm | grep -q` fails under pipefail when grep exits early.)
+nm "$bin" >"$work/nm"
+# The eight that Clarabel references (dgesv_, dgemv_, dsymv_ are not, and the linker drops them).
 for sym in dsyevr_ dpotrf_ dpotrs_ dgesdd_ dgesvd_ dgemm_ dsyrk_ dsyr2k_; do
-  if ! nm "$bin" | grep -Eq " T $sym\$"; then
+  if ! grep -Eq " T $sym\$" "$work/nm"; then
     echo "FAIL: $bin does not define $sym (the Rust provider is not linked)" >&2
     exit 1
   fi
@@ -73,14 +92,21 @@ if ! dpkg -s libopenblas-dev >/dev/null 2>&1; then
 fi
 cargo test --release --quiet -p neurotrack-lapack -p neurotrack-design --features neurotrack-design/openblas
 cargo build --release --quiet --features openblas
-if ! readelf -d "$bin" | grep NEEDED | grep -q libopenblas; then
+readelf -d "$bin" >"$work/readelf-openblas"
+nm "$bin" >"$work/nm-openblas"
+if ! grep -q "NEEDED.*libopenblas" "$work/readelf-openblas"; then
   echo "FAIL: the openblas build does not link libopenblas" >&2
   exit 1
 fi
-if nm "$bin" | grep -Eq ' T dsyevr_$'; then
+if grep -Eq ' T dsyevr_$' "$work/nm-openblas"; then
   echo "FAIL: the openblas build still defines the Rust dsyevr_" >&2
   exit 1
 fi
+if check_elf "$bin" quiet; then
+  echo "FAIL: check_elf does not detect the OpenBLAS build: it proves nothing" >&2
+  exit 1
+fi
+echo "openblas build: links $(grep -o 'libopenblas[^]]*' "$work/readelf-openblas"), and check_elf rejects it"
 for p in $presets; do
   "$bin" design --preset "$p" --json >"$work/openblas-$p.json"
 done
