@@ -19,6 +19,10 @@
 # Output folders that the commands create (out/, paper-out/, compare-out/) are removed at the end
 # unless they existed before.
 #
+# Run so far (2026-12-16, not yet end to end): its 13 `neurotrack` commands, with the default
+# release binary on the PATH, pass in 40 s (0-10 s each, load average 15 on 2 cores). The cargo
+# commands (install, run, examples, benches) have not yet been run by it, so it is not yet a step
+# of .ci/run.
 # Budget: 5 minutes on 2 cores after the tests step (the benches' workspace crates are compiled
 # once in the bench profile; dependencies are shared with the release build).
 set -euo pipefail

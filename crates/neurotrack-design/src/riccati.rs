@@ -100,10 +100,11 @@ pub struct RiccatiDesign {
     pub min_eig_p: f64,
     /// Largest eigenvalue of `lhs(15)` at `P`, computed with nalgebra (< 0).
     pub max_eig_residual: f64,
-    /// Wall time of this one design call, in milliseconds: validation, building the LMIs,
-    /// Clarabel's set-up and solve, and the certification. It is a single cold call (the first
-    /// in a process also pays for page faults and cold caches), so it is larger than the
-    /// criterion median of `benches/lmi.rs`, which repeats the call warm.
+    /// Wall time of this one design call, in milliseconds: validation, building the LMIs
+    /// (about 1.5 % of the instructions), Clarabel's set-up and solve (about 98.5 %), and the
+    /// certification (under 0.1 %). One call, not a median: the first call in a process also
+    /// pays for page faults and cold caches, and a preemption by the scheduler counts in full.
+    /// `benches/lmi.rs` times the paper's printed data (r = 0.001), not a preset's.
     pub solve_ms: f64,
     /// Solver status (`Solved` or `AlmostSolved`).
     pub status: String,

@@ -193,10 +193,12 @@ pub struct Theorem2Design {
     pub min_eig_p2: f64,
     /// Spectral norm `||K||_2`.
     pub k_norm: f64,
-    /// Wall time of this one design call, in milliseconds: validation, building the LMIs,
-    /// Clarabel's set-up and solve, and the certification. It is a single cold call (the first
-    /// in a process also pays for page faults and cold caches), so it is larger than the
-    /// criterion median of `benches/lmi.rs`, which repeats the call warm. With several vertices (`a_vertices`) it is one LMI per vertex, so the time grows with their number.
+    /// Wall time of this one design call, in milliseconds: validation, building the LMIs
+    /// (about 1.5 % of the instructions), Clarabel's set-up and solve (about 98.5 %), and the
+    /// certification (under 0.1 %). One call, not a median: the first call in a process also
+    /// pays for page faults and cold caches, and a preemption by the scheduler counts in full.
+    /// With several vertices (`a_vertices`) it is one LMI per vertex, so the time grows with
+    /// their number (`design --preset paper` has 4; `benches/lmi.rs` times the 1-vertex problem).
     pub solve_ms: f64,
     /// Solver status (`Solved` or `AlmostSolved`).
     pub status: String,
