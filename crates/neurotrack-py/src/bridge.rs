@@ -66,9 +66,11 @@ pub fn to_toml(scn: &Scenario) -> String {
     scn.to_toml()
 }
 
-/// The CLI's validation of a scenario as `run` does it before simulating: the scenario's rules,
-/// then its own controller's (the DNN + ISM rules are checked when that controller is built).
+/// The CLI's validation of a scenario as `run` does it before simulating, in its order: the
+/// step count (whole steps of `dt`, O(1)), the scenario's rules, then its own controller's (the
+/// DNN + ISM rules are checked when that controller is built).
 pub fn check(scn: &Scenario) -> Result<Checked, Error> {
+    neurotrack::runner::check_steps(scn)?;
     let checked = scn.check()?;
     if matches!(
         scn.controller,

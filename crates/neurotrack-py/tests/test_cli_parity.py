@@ -106,13 +106,18 @@ def test_failed_design_is_the_cli_failure(cli, tmp_path):
     f.write_text('base = "paper"\n[design]\nq = -1.0\n')
     proc = run_cli(cli, "design", "--config", str(f), "--json")
     assert proc.returncode in (2, 3), proc.stderr
+    # The CLI prints the design's notes (`note: ...`) to stderr before the error; the API keeps
+    # them in the report. The error is the rest.
+    error = "\n".join(l for l in proc.stderr.splitlines() if not l.startswith("note: ")).strip()
     scn = nt.Scenario.from_file(f)
     if proc.returncode == 3:
         with pytest.raises(nt.DesignInfeasible) as e:
             nt.design(scn)
-        assert "error: " + str(e.value) == proc.stderr.strip()
+        assert "error: " + str(e.value) == error
         assert e.value.design["status"] == json.loads(proc.stdout)["status"]
+        notes = [l[len("note: "):] for l in proc.stderr.splitlines() if l.startswith("note: ")]
+        assert e.value.design["notes"] == notes
     else:
         with pytest.raises(nt.ConfigError) as e:
             nt.design(scn)
-        assert "error: " + str(e.value) == proc.stderr.strip()
+        assert "error: " + str(e.value) == error

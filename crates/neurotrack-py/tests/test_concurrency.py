@@ -152,14 +152,19 @@ CTRL_C = textwrap.dedent(
     import os, signal, sys, threading, time
     import neurotrack as nt
     scn = nt.Scenario.preset("paper")
-    # 1e7 steps (seconds to minutes). The library scans the reference when validating a
-    # horizon (about as long as the run itself, and not cancellable): done here, up front.
-    scn.update({"duration": 20000.0, "dt": 0.002})
-    threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
-    t0 = time.perf_counter()
+    # 2e6 steps of dnn-ism (about 13 s on an idle core, minutes on a loaded one). Before
+    # simulating, `run` validates the scenario as the CLI does, which scans the reference on a
+    # grid of min(dt, 10 ms) (about 4e6 cheap evaluations here, a fraction of a second idle) and
+    # is not cancellable, in the CLI either: the latency is measured from the signal.
+    scn.update({"duration": 4000.0, "dt": 0.002})
+    sent = []
+    def interrupt():
+        sent.append(time.perf_counter())
+        os.kill(os.getpid(), signal.SIGINT)
+    threading.Timer(0.5, interrupt).start()
     try:
         if sys.argv[1] == "run":
-            nt.run(scn, controller="c30", series=False)
+            nt.run(scn, controller="dnn-ism", series=False)
         else:
             spec = nt.SweepSpec.from_toml('''
     name = "mc"
@@ -173,7 +178,7 @@ CTRL_C = textwrap.dedent(
     ''')
             nt.sweep(spec, jobs=2)
     except KeyboardInterrupt:
-        print("interrupted after", time.perf_counter() - t0)
+        print("interrupted after", time.perf_counter() - sent[0])
         sys.exit(0)
     print("not interrupted")
     sys.exit(1)
@@ -182,7 +187,7 @@ CTRL_C = textwrap.dedent(
 
 
 def test_ctrl_c_cancels_a_run_and_a_sweep():
-    # Each would take minutes; SIGINT after 0.5 s must end it within a few seconds.
+    # Each would take minutes; SIGINT after 0.5 s must end it within a few seconds of the signal.
     for what in ("run", "sweep"):
         t0 = time.perf_counter()
         proc = subprocess.run([sys.executable, "-c", CTRL_C, what], capture_output=True, text=True,
@@ -190,4 +195,4 @@ def test_ctrl_c_cancels_a_run_and_a_sweep():
         assert proc.returncode == 0, (what, proc.stdout, proc.stderr)
         assert "interrupted after" in proc.stdout
         after = float(proc.stdout.split()[-1])
-        assert after < 6.0, (what, after, time.perf_counter() - t0)
+        assert after < 5.0, (what, after, time.perf_counter() - t0)

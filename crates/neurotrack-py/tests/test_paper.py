@@ -12,7 +12,7 @@ def test_paper_writes_the_report_and_refuses_foreign_folders(cli, tmp_path):
     out = tmp_path / "paper"
     got = nt.paper(out, duration=2.0)
     assert list(got["runs"]) == ["dnn-ism", "c30", "dnn-ism-as-printed", "ism",
-                                 "dnn-ism-identifier", "ism-identifier-rho"]
+                                 "dnn-ism-identifier", "ism-identifier-rho", "ism-bl"]
     assert (out / "report.html").exists() and (out / "fig6_error_norm.png").exists()
     written = json.loads((out / "metrics.json").read_text())
     assert isinstance(got["findings"], list) and got["findings"]
