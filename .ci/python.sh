@@ -15,7 +15,11 @@ cd "$(dirname "$0")/.."
 
 FOREIGN='openblas|lapack|libblas|blas\.so|gfortran|quadmath|mkl|flexiblas'
 
-cargo build --release -p neurotrack-cli
+# The CLI the tests compare against: the binary of the README's test command (`cargo test
+# --workspace --release`, the step before this one in .ci/run), so this is a no-op there.
+# `cargo build -p neurotrack-cli` would resolve the dependencies' features for the CLI alone and
+# compile most of the workspace again (6 min on 2 loaded cores).
+cargo test --workspace --release --no-run -q
 
 venv=$(mktemp -d)/venv
 trap 'rm -rf "$(dirname "$venv")"' EXIT

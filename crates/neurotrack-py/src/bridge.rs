@@ -9,6 +9,7 @@
 //!    `controllers::build` visitor does not require `Send`, which a Python object needs, so the
 //!    control loop matches on [`ControllerKind`] itself (new kinds get a clear error until added).
 
+use neurotrack::controllers::{Reporting, WithController};
 use neurotrack::design::{GainSource, ScenarioDesign};
 use neurotrack::paper::{PaperOptions, PaperOutcome};
 use neurotrack::runner::{Row, RunOptions, RunResult};
@@ -67,17 +68,19 @@ pub fn to_toml(scn: &Scenario) -> String {
 }
 
 /// The CLI's validation of a scenario as `run` does it before simulating, in its order: the
-/// step count (whole steps of `dt`, O(1)), the scenario's rules, then its own controller's (the
-/// DNN + ISM rules are checked when that controller is built).
+/// step count (whole steps of `dt`, O(1)), the scenario's rules, then the rules of its own
+/// controller, checked by building it with the library's `controllers::build` (so a controller
+/// added to the library is validated here without a change).
 pub fn check(scn: &Scenario) -> Result<Checked, Error> {
+    /// A visitor that only lets the controller be built (its parameters validated).
+    struct Validate;
+    impl WithController for Validate {
+        type Output = ();
+        fn with<C: Controller + Reporting + Clone>(self, _: ControllerKind, _: C) {}
+    }
     neurotrack::runner::check_steps(scn)?;
     let checked = scn.check()?;
-    if matches!(
-        scn.controller,
-        ControllerKind::DnnIsm | ControllerKind::DnnIsmBl | ControllerKind::Ism
-    ) {
-        scn.dnn_ism(scn.controller, &checked)?;
-    }
+    neurotrack::controllers::build(scn.controller, scn, &checked, Validate)?;
     Ok(checked)
 }
 
@@ -169,23 +172,54 @@ pub fn series_columns() -> &'static [&'static str] {
     neurotrack::output::CSV_HEADER
 }
 
-/// One row as the values of [`series_columns`], in order.
-fn row_values(r: &Row) -> [f64; 21] {
-    [
-        r.t, r.x, r.y, r.theta, r.x_d, r.y_d, r.theta_d, r.e1, r.e2, r.e3, r.v, r.omega, r.d1,
-        r.d2, r.e_hat1, r.e_hat2, r.e_hat3, r.barrier, r.s_norm, r.w1_norm, r.w2_norm,
-    ]
+/// The number of columns of timeseries.csv (and of fields of [`Row`]).
+const N_COLUMNS: usize = 21;
+
+/// Checks at compile time that [`Row`] is laid out as `[f64; N_COLUMNS]` with its fields in the
+/// order of the CSV columns (the names are those of `CSV_HEADER`), so that rows can be read in
+/// place as arrays ([`as_arrays`]).
+macro_rules! row_is_csv_array {
+    ($($field:ident),* $(,)?) => {
+        const _: () = {
+            let mut i = 0;
+            $(
+                assert!(std::mem::offset_of!(Row, $field) == i * 8);
+                i += 1;
+            )*
+            assert!(i == N_COLUMNS);
+            assert!(std::mem::size_of::<Row>() == N_COLUMNS * std::mem::size_of::<f64>());
+            assert!(std::mem::align_of::<Row>() == std::mem::align_of::<f64>());
+        };
+    };
 }
 
-/// The series as columns (one `Vec` per CSV column, in order), moved out of the result.
+row_is_csv_array!(
+    t, x, y, theta, x_d, y_d, theta_d, e1, e2, e3, v, omega, d1, d2, e_hat1, e_hat2, e_hat3,
+    barrier, s_norm, w1_norm, w2_norm,
+);
+
+/// The rows as arrays of their values in CSV order, without copying.
+fn as_arrays(rows: &[Row]) -> &[[f64; N_COLUMNS]] {
+    // SAFETY: `row_is_csv_array!` checks at compile time that `Row` has the size and alignment
+    // of `[f64; N_COLUMNS]` and that its i-th CSV field (all `f64`) is at offset 8 i; every bit
+    // pattern is a valid f64, and the lifetime and length are those of `rows`.
+    unsafe { std::slice::from_raw_parts(rows.as_ptr().cast(), rows.len()) }
+}
+
+/// The series as columns (one contiguous `Vec` per CSV column, in order), moved out of the
+/// result. The rows are transposed in blocks that stay in the cache, one column at a time per
+/// block, with no per-element capacity check: 3.8 ms instead of 8.6 ms when the 21 values of a
+/// row were pushed one by one (perf, 60 001 rows of the paper run, docs/performance.md).
 pub fn take_columns(result: &mut RunResult) -> Vec<Vec<f64>> {
+    debug_assert_eq!(series_columns().len(), N_COLUMNS);
     let rows = std::mem::take(&mut result.series);
-    let mut cols: Vec<Vec<f64>> = (0..series_columns().len())
+    let mut cols: Vec<Vec<f64>> = (0..N_COLUMNS)
         .map(|_| Vec::with_capacity(rows.len()))
         .collect();
-    for r in &rows {
-        for (c, v) in cols.iter_mut().zip(row_values(r)) {
-            c.push(v);
+    // 256 rows are 42 kB: one block stays in L1/L2 while its 21 columns are copied out.
+    for block in as_arrays(&rows).chunks(256) {
+        for (c, col) in cols.iter_mut().enumerate() {
+            col.extend(block.iter().map(|r| r[c]));
         }
     }
     cols

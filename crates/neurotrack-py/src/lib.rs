@@ -13,12 +13,15 @@ use neurotrack_core::control_loop::{LoopConfig, LoopError, MeasurementHold};
 use neurotrack_core::plant::Pose;
 use neurotrack_core::reference::RefSample;
 use numpy::PyArray1;
-use pyo3::exceptions::PyTypeError;
+use pyo3::exceptions::{PyOSError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use std::io::{Read, Write};
+use std::os::fd::{AsRawFd, FromRawFd};
+use std::os::unix::net::UnixStream;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
+use std::sync::Mutex;
 
 /// The exception class `name` of `neurotrack._errors`.
 fn exc<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -54,24 +57,53 @@ fn lib_err(py: Python<'_>, e: Error) -> PyErr {
     }
 }
 
-/// The library's [`Progress`] for work started from Python: `cancelled()` reads a flag that the
-/// calling (main) thread sets when a Python signal handler raises (KeyboardInterrupt for Ctrl-C).
-struct CancelFlag(AtomicBool);
+/// The library's [`Progress`] for work started from Python's main thread: `cancelled()` reads,
+/// without the GIL and without blocking, the socket that Python's C-level signal handler writes
+/// each signal's number to (`signal.set_wakeup_fd`); a SIGINT (Ctrl-C) cancels the work. The
+/// library polls it every 4096 simulation steps and before every sweep run, from any thread.
+struct SignalWatch {
+    /// The read end of the wakeup socket (non-blocking).
+    read: UnixStream,
+    /// A SIGINT was seen.
+    interrupted: AtomicBool,
+    /// Every signal number read, to hand on to the wakeup fd that was installed before.
+    seen: Mutex<Vec<u8>>,
+}
 
-impl Progress for CancelFlag {
+impl Progress for SignalWatch {
     fn cancelled(&self) -> bool {
-        self.0.load(Ordering::Relaxed)
+        if self.interrupted.load(Ordering::Relaxed) {
+            return true;
+        }
+        let mut buf = [0u8; 64];
+        // Non-blocking: `Err(WouldBlock)` when no signal arrived (one syscall, ~1 us).
+        while let Ok(n @ 1..) = (&self.read).read(&mut buf) {
+            if buf[..n].contains(&SIGINT) {
+                self.interrupted.store(true, Ordering::Relaxed);
+            }
+            if let Ok(mut seen) = self.seen.lock() {
+                seen.extend_from_slice(&buf[..n]);
+            }
+        }
+        self.interrupted.load(Ordering::Relaxed)
     }
 }
 
-/// How often the waiting main thread runs Python's signal handlers (the Ctrl-C latency, plus at
-/// most the library's poll interval of 4096 steps, a few ms).
-const POLL_PERIOD: Duration = Duration::from_millis(50);
+/// SIGINT's number (2 on every Unix), as the wakeup fd receives it.
+const SIGINT: u8 = 2;
 
-/// Run `work` with the GIL released. On Python's main thread (the only one signals are delivered
-/// to) the work runs on a scoped worker thread while this thread wakes every [`POLL_PERIOD`],
-/// re-acquires the GIL to run the signal handlers and, when one raises, sets the flag the
-/// library polls; the raised exception is then re-raised. On other threads the work runs here.
+/// Never cancels: work started from a thread other than Python's main thread (signals are
+/// delivered to the main thread only; Ctrl-C there interrupts whatever it is doing).
+struct NoCancel;
+
+impl Progress for NoCancel {}
+
+/// Run `work` with the GIL released, on the calling thread (no thread is started, so a run from
+/// Python costs what the library's run costs). On Python's main thread, the work watches
+/// Python's signal wakeup fd: Ctrl-C cancels it within one poll of the library (4096 steps, a
+/// few ms) and the KeyboardInterrupt of Python's handler is raised; other signals' Python
+/// handlers run when the work returns. The wakeup fd installed before (asyncio's, say) is
+/// restored and receives the signal numbers seen meanwhile.
 fn detach_cancellable<T, F>(py: Python<'_>, work: F) -> PyResult<T>
 where
     T: Send,
@@ -81,38 +113,35 @@ where
     let main_thread = threading
         .call_method0("current_thread")?
         .is(&threading.call_method0("main_thread")?);
-    let flag = CancelFlag(AtomicBool::new(false));
-    let mut raised: Option<PyErr> = None;
-    let out = py.detach(|| {
-        if !main_thread {
-            return work(&flag);
-        }
-        std::thread::scope(|s| {
-            let waiter = std::thread::current();
-            let flag = &flag;
-            let worker = s.spawn(move || {
-                let r = work(flag);
-                waiter.unpark();
-                r
-            });
-            while !worker.is_finished() {
-                std::thread::park_timeout(POLL_PERIOD);
-                if raised.is_none() && !worker.is_finished() {
-                    if let Err(e) = Python::attach(|py| py.check_signals()) {
-                        raised = Some(e);
-                        flag.0.store(true, Ordering::Relaxed);
-                    }
-                }
-            }
-            match worker.join() {
-                Ok(r) => r,
-                Err(panic) => std::panic::resume_unwind(panic),
-            }
-        })
-    });
-    if let Some(e) = raised {
-        return Err(e);
+    if !main_thread {
+        return py.detach(|| work(&NoCancel)).map_err(|e| lib_err(py, e));
     }
+    let io = |e: std::io::Error| PyOSError::new_err(format!("the signal wakeup socket: {e}"));
+    let (read, write) = UnixStream::pair().map_err(io)?;
+    read.set_nonblocking(true).map_err(io)?;
+    write.set_nonblocking(true).map_err(io)?;
+    let signal = py.import("signal")?;
+    let old: i64 = signal
+        .call_method1("set_wakeup_fd", (write.as_raw_fd(),))?
+        .extract()?;
+    let watch = SignalWatch {
+        read,
+        interrupted: AtomicBool::new(false),
+        seen: Mutex::new(Vec::new()),
+    };
+    let out = py.detach(|| work(&watch));
+    signal.call_method1("set_wakeup_fd", (old,))?;
+    // Signals that arrived after the last poll are still in the socket.
+    watch.cancelled();
+    let seen = watch.seen.into_inner().unwrap_or_default();
+    if old >= 0 && !seen.is_empty() {
+        // SAFETY: `old` is the open descriptor Python had installed (it stays open: it is
+        // borrowed, not owned, by the ManuallyDrop).
+        let mut prev = std::mem::ManuallyDrop::new(unsafe { UnixStream::from_raw_fd(old as i32) });
+        let _ = prev.write(&seen);
+    }
+    // Run the Python handlers of the signals received (Ctrl-C: KeyboardInterrupt).
+    py.check_signals()?;
     out.map_err(|e| lib_err(py, e))
 }
 
