@@ -209,7 +209,8 @@ def run(
         ConfigError: a rule is broken (the same field, rule and message as the CLI).
         DesignInfeasible: ``design="auto"`` and the LMIs are infeasible.
         OutputError: a design file cannot be read.
-        KeyboardInterrupt: Ctrl-C during the run (polled every 50 ms; the run is abandoned).
+        KeyboardInterrupt: Ctrl-C during the run on the main thread (seen within 4096 steps,
+            a few ms; the run is abandoned).
 
     The GIL is released while simulating: runs in several threads run in parallel.
     """
