@@ -121,9 +121,13 @@ where
     read.set_nonblocking(true).map_err(io)?;
     write.set_nonblocking(true).map_err(io)?;
     let signal = py.import("signal")?;
-    let old: i64 = signal
-        .call_method1("set_wakeup_fd", (write.as_raw_fd(),))?
-        .extract()?;
+    // Not available (e.g. in a sub-interpreter): run without Ctrl-C rather than fail.
+    let Ok(old) = signal
+        .call_method1("set_wakeup_fd", (write.as_raw_fd(),))
+        .and_then(|o| o.extract::<i64>())
+    else {
+        return py.detach(|| work(&NoCancel)).map_err(|e| lib_err(py, e));
+    };
     let watch = SignalWatch {
         read,
         interrupted: AtomicBool::new(false),
