@@ -3,13 +3,15 @@
 # (`pip install ./crates/neurotrack-py`, pip's isolated build) in a fresh virtualenv, check that the
 # extension links no BLAS/LAPACK/Fortran library, then run its pytest suite against the release CLI.
 # Time budget: 6 minutes on 2 cores. The crate is a (non-default) workspace member, so maturin
-# builds in the workspace's target/ with the release profile and reuses every dependency the
-# earlier `cargo test --workspace --release` step compiled; only pyo3, numpy and the package itself
-# are compiled here. Measured: see the line `measured:` below.
-# measured (2026-12-16, 2 cores loaded by ~7 other builds, load average 9-11): 9 min 14 s in all, of
-# which 6 min 35 s built the release CLI (this worktree had no release CLI yet; in CI the test step
-# has built it) and about 2 min 40 s the venv, the wheel (maturin) and pytest (34 s). Not yet
-# measured directly after `cargo test --workspace --release`.
+# builds in the workspace's target/ with the release profile and reuses the dependencies the
+# earlier `cargo test --workspace --release` step compiled with the same features (not all of
+# them, see below). Measured (2026-12-16, second session, 2 cores shared with 3 other helpers'
+# builds, load average 13 to 15): 18 min 20 s wall, 5 min 38 s of user CPU, of which 6 min 10 s
+# (wall) built the release CLI with `cargo build -p neurotrack-cli` (now the test step's binary,
+# a no-op after it), about 9 min maturin's build of the extension (its feature resolution for
+# `-p neurotrack-py` differs from the test step's, so the library crates are compiled again)
+# and 85 s pytest (45 tests, 1 skipped without pandas). Within the 6-minute budget only on an
+# unloaded machine; not yet measured on one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
