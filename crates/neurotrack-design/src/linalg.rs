@@ -62,18 +62,33 @@ pub fn ensure_finite<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
     }
 }
 
-/// Error unless `a` is finite and Hurwitz (every eigenvalue has a negative real part).
-pub fn ensure_hurwitz(field: &str, a: &Matrix3<f64>) -> Result<(), DesignError> {
-    ensure_finite(field, a)?;
-    let re = eig_real_parts(a);
-    if re.iter().all(|&r| r < 0.0) {
+/// The relative stability margin of the Hurwitz rule: a matrix `A` is Hurwitz when every
+/// eigenvalue has real part `<= -HURWITZ_MARGIN * max(1, max |a_ij|)`. An eigenvalue that is 0 in
+/// exact arithmetic (computed as, say, -4.9e-31) is refused, not accepted by round-off.
+pub const HURWITZ_MARGIN: f64 = 1e-9;
+
+/// The Hurwitz rule shared by runs and designs: `Err` (the rule, the margin and the largest real
+/// part) unless `a` is finite and every eigenvalue has real part
+/// `<= -`[`HURWITZ_MARGIN`]` * max(1, max |a_ij|)`.
+pub fn check_hurwitz(a: &Matrix3<f64>) -> Result<(), String> {
+    if !a.iter().all(|v| v.is_finite()) {
+        return Err("all entries must be finite".into());
+    }
+    let bound = -HURWITZ_MARGIN * a.amax().max(1.0);
+    let re = spectral_abscissa(a);
+    if re <= bound {
         Ok(())
     } else {
-        Err(DesignError::invalid(
-            field,
-            format!("must be Hurwitz, but its eigenvalue real parts are {re:?}"),
+        Err(format!(
+            "must be Hurwitz with margin: every eigenvalue's real part <= {bound:.3e} \
+             (-{HURWITZ_MARGIN:e} x max(1, max |a_ij|)), but the largest is {re:.4e}"
         ))
     }
+}
+
+/// Error unless `a` is finite and Hurwitz with the margin of [`check_hurwitz`].
+pub fn ensure_hurwitz(field: &str, a: &Matrix3<f64>) -> Result<(), DesignError> {
+    check_hurwitz(a).map_err(|rule| DesignError::invalid(field, rule))
 }
 
 /// Error unless `m` is finite, symmetric (to 1e-12 relative) and positive definite.

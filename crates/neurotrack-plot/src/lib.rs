@@ -33,8 +33,6 @@ mod font;
 mod render;
 mod text;
 
-use std::path::{Path, PathBuf};
-
 pub use decimate::{decimate, MIN_DECIMATION_POINTS};
 pub use font::{ensure_font_registered, FONT_BYTES, FONT_FAMILY, FONT_LICENSE};
 pub use render::{PanelLayout, PixelRect};
@@ -368,54 +366,6 @@ pub fn render_png(fig: &Figure) -> Result<Vec<u8>, PlotError> {
 /// drawn (for tests of the layout on the rendered image).
 pub fn render_png_with_layout(fig: &Figure) -> Result<(Vec<u8>, Vec<PanelLayout>), PlotError> {
     render::png_with_layout(fig)
-}
-
-/// Renders the figure and writes `dir/stem.svg` and `dir/stem.png`, each atomically
-/// (temporary file in `dir`, then rename). Creates `dir` if needed. Returns both paths.
-pub fn write_figure(
-    fig: &Figure,
-    dir: impl AsRef<Path>,
-    stem: &str,
-) -> Result<(PathBuf, PathBuf), PlotError> {
-    let dir = dir.as_ref();
-    if stem.is_empty() || stem.contains(['/', '\\']) {
-        return Err(PlotError::InvalidFigure(format!("bad file stem {stem:?}")));
-    }
-    let svg = render_svg(fig)?;
-    let png = render_png(fig)?;
-    std::fs::create_dir_all(dir)?;
-    let svg_path = dir.join(format!("{stem}.svg"));
-    let png_path = dir.join(format!("{stem}.png"));
-    write_atomic(&svg_path, svg.as_bytes())?;
-    write_atomic(&png_path, &png)?;
-    Ok((svg_path, png_path))
-}
-
-fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    use std::io::Write;
-    use std::sync::atomic::{AtomicU64, Ordering};
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let dir = path.parent().unwrap_or_else(|| Path::new("."));
-    let name = path
-        .file_name()
-        .and_then(|n| n.to_str())
-        .unwrap_or("figure");
-    let tmp = dir.join(format!(
-        ".{name}.tmp-{}-{}",
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        drop(f);
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
 }
 
 /// Strips the XML declaration (`<?xml ...?>`), any `<!DOCTYPE ...>` and leading

@@ -3,7 +3,7 @@
 use std::collections::HashSet;
 
 use neurotrack_plot::{
-    colors, render_png, render_svg, svg_for_inline, write_figure, Figure, LegendPos, Panel, Series,
+    colors, render_png, render_svg, svg_for_inline, Figure, LegendPos, Panel, Series,
 };
 use quick_xml::events::Event;
 
@@ -281,26 +281,6 @@ fn invalid_figures_are_errors() {
         .panel(Panel::new("b"));
     assert!(render_svg(&fig).is_err());
     assert!(render_png(&Figure::new("", 0, 300)).is_err());
-}
-
-#[test]
-fn write_figure_writes_both_files_atomically() {
-    let dir = tempfile::tempdir().unwrap();
-    let sub = dir.path().join("figs");
-    let (svg, png) = write_figure(&two_panel_figure(), &sub, "fig2").unwrap();
-    assert_eq!(svg, sub.join("fig2.svg"));
-    assert_eq!(png, sub.join("fig2.png"));
-    let s = std::fs::read_to_string(&svg).unwrap();
-    assert!(s.contains("<svg"));
-    decode(&std::fs::read(&png).unwrap());
-    let names: Vec<String> = std::fs::read_dir(&sub)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    assert_eq!(names.len(), 2, "leftover temp files: {names:?}");
-    // Overwriting works.
-    write_figure(&two_panel_figure(), &sub, "fig2").unwrap();
-    assert!(write_figure(&two_panel_figure(), &sub, "a/b").is_err());
 }
 
 #[test]

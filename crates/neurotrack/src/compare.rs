@@ -45,7 +45,9 @@ pub fn compare_with(
             ));
         }
     }
-    crate::runner::check_steps(scn)?;
+    let steps = crate::runner::check_steps(scn)?;
+    // The series of every controller are held at once: their total is bounded.
+    crate::limits::check_series_total(controllers.len() as u64, steps.saturating_add(1))?;
     let checked = scn.check()?;
     let out = OutputDir::prepare(dir, Command::Compare, force)?;
     let mut set = out.set();

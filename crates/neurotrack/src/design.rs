@@ -81,6 +81,43 @@ fn err_json(e: &DesignError) -> Value {
     json!({ "status": if e.is_infeasible() { "infeasible" } else { "failed" }, "message": e.to_string() })
 }
 
+/// The largest magnitude accepted for a `[design]` input (`w1_bound`, `w2_bound`, `q`, `qe`,
+/// `q_phi`, `mu`, `k_max`): the LMIs are solved in floating point, and larger entries overflow or
+/// lose every digit, so such an input is a configuration error, never "infeasible".
+pub const MAX_DESIGN_INPUT: f64 = 1e6;
+
+/// Validate the `[design]` inputs as configuration (exit 2), each error naming the field and its
+/// rule: `w1_bound`, `w2_bound`, `mu` in `[0, MAX]`; `q`, `qe`, `q_phi`, `k_max` in `(0, MAX]`,
+/// with `MAX` = [`MAX_DESIGN_INPUT`].
+fn check_design_inputs(cfg: &crate::scenario::DesignCfg) -> Result<()> {
+    let max = MAX_DESIGN_INPUT;
+    let closed = [
+        ("w1_bound", Some(cfg.w1_bound)),
+        ("w2_bound", Some(cfg.w2_bound)),
+        ("mu", Some(cfg.mu)),
+    ];
+    let open = [
+        ("q", cfg.q),
+        ("qe", Some(cfg.qe)),
+        ("q_phi", Some(cfg.q_phi)),
+        ("k_max", cfg.k_max),
+    ];
+    for (zero_ok, list) in [(true, &closed[..]), (false, &open[..])] {
+        for (f, v) in list {
+            let Some(v) = *v else { continue };
+            let low_ok = if zero_ok { v >= 0.0 } else { v > 0.0 };
+            if !(low_ok && v <= max) {
+                let range = if zero_ok { "[0, " } else { "(0, " };
+                return Err(Error::config(
+                    format!("design.{f}"),
+                    format!("must be in {range}{max:e}] (got {v:e})"),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Run the design of a scenario.
 pub fn design(scn: &Scenario) -> Result<ScenarioDesign> {
     let checked = scn.check()?;
@@ -88,21 +125,7 @@ pub fn design(scn: &Scenario) -> Result<ScenarioDesign> {
     scn.dnn_ism(ControllerKind::DnnIsm, &checked)?;
     let d = &scn.controllers.dnn_ism.dnn;
     let cfg = &scn.design;
-    let field = |f: &str| format!("design.{f}");
-    for (f, v) in [
-        ("w1_bound", cfg.w1_bound),
-        ("w2_bound", cfg.w2_bound),
-        ("mu", cfg.mu),
-    ] {
-        if !(v >= 0.0) {
-            return Err(Error::config(field(f), "must be >= 0"));
-        }
-    }
-    for (f, v) in [("qe", cfg.qe), ("q_phi", cfg.q_phi)] {
-        if !(v > 0.0) {
-            return Err(Error::config(field(f), "must be > 0"));
-        }
-    }
+    check_design_inputs(cfg)?;
     if !(d.alpha > 0.0) {
         return Err(Error::config(
             "controllers.dnn_ism.dnn.alpha",

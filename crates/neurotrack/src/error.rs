@@ -1,6 +1,7 @@
 //! Errors of the neurotrack library. Every variant keeps its source; the CLI maps them to exit
 //! codes.
 
+use crate::output::printable_text;
 use std::path::PathBuf;
 
 /// A boxed error source (for file problems whose cause is not an `io::Error`).
@@ -11,7 +12,11 @@ pub type BoxError = Box<dyn std::error::Error + Send + Sync + 'static>;
 #[non_exhaustive]
 pub enum Error {
     /// A configuration breaks a rule; names the field and the rule.
-    #[error("invalid configuration: `{field}`: {rule}")]
+    #[error(
+        "invalid configuration: `{}`: {}",
+        printable_text(field),
+        printable_text(rule)
+    )]
     Config {
         /// Dotted path of the offending field (e.g. `disturbance.d1`).
         field: String,
@@ -19,7 +24,7 @@ pub enum Error {
         rule: String,
     },
     /// A TOML text could not be parsed (or does not match the schema).
-    #[error("cannot parse {what}: {source}")]
+    #[error("cannot parse {}: {}", printable_text(what), printable_text(&source.to_string()))]
     Parse {
         /// What was parsed (file name or preset).
         what: String,
@@ -28,7 +33,7 @@ pub enum Error {
         source: toml::de::Error,
     },
     /// A JSON file could not be read as what it should be.
-    #[error("cannot parse {what}: {source}")]
+    #[error("cannot parse {}: {}", printable_text(what), printable_text(&source.to_string()))]
     Json {
         /// What was parsed (file name).
         what: String,
@@ -37,7 +42,7 @@ pub enum Error {
         source: serde_json::Error,
     },
     /// An output or input file problem.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {}", printable_text(&path.display().to_string()), printable_text(&source.to_string()))]
     Io {
         /// The file or folder.
         path: PathBuf,
@@ -46,7 +51,7 @@ pub enum Error {
         source: BoxError,
     },
     /// A CSV file could not be written or read.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {}", printable_text(&path.display().to_string()), printable_text(&source.to_string()))]
     Csv {
         /// The file.
         path: PathBuf,

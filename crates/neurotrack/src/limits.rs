@@ -26,6 +26,39 @@ pub const MAX_SWEEP_JSON_BYTES: u64 = 16 << 20;
 /// `1e-9 * n` of an integer `n`.
 pub const STEP_TOLERANCE: f64 = 1e-9;
 
+/// The largest magnitude of a frequency (rad/s) or phase (rad) of a disturbance sinusoid, and of
+/// an entry of the identifier's gains `k1`, `k2`, `p`: larger values overflow `freq * t` or the
+/// first steps of the identifier into inf/NaN, so they are refused up front.
+pub const MAX_PARAMETER_MAGNITUDE: f64 = 1e6;
+/// The largest magnitude of an initial weight (`dnn.w_init_range`): `||W(0)||` stays finite and
+/// the first steps of the identifier cannot overflow.
+pub const MAX_INITIAL_WEIGHT: f64 = 1e3;
+
+/// The most series rows one process holds at once over the runs kept in parallel (`compare`):
+/// as many as one run may keep, about 3.4 GB at [`BYTES_PER_SERIES_ROW`].
+pub const MAX_SERIES_ROWS_TOTAL: u64 = 20_000_000;
+/// The memory of one kept series row (21 `f64` columns of timeseries.csv), bytes.
+pub const BYTES_PER_SERIES_ROW: u64 = 168;
+
+/// Refuse `runs` series of `rows` rows each held at once when their total exceeds
+/// [`MAX_SERIES_ROWS_TOTAL`] (checked arithmetic; the message gives the total, the estimate and
+/// the ways out).
+pub fn check_series_total(runs: u64, rows: u64) -> Result<(), LimitError> {
+    let total = checked_product("duration", &[runs, rows])?;
+    if total <= MAX_SERIES_ROWS_TOTAL {
+        return Ok(());
+    }
+    let gb = |r: u64| r as f64 * BYTES_PER_SERIES_ROW as f64 / 1e9;
+    Err(LimitError::Steps {
+        field: "duration".into(),
+        rule: format!(
+            "{runs} series of {rows} rows held at once ({total} rows, about {:.1} GB) exceed the cap of {MAX_SERIES_ROWS_TOTAL} rows (about {:.1} GB); shorten the duration, raise dt, or compare fewer controllers",
+            gb(total),
+            gb(MAX_SERIES_ROWS_TOTAL)
+        ),
+    })
+}
+
 /// A request that would exceed a bound.
 #[derive(Debug, thiserror::Error)]
 pub enum LimitError {

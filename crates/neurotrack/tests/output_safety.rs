@@ -457,3 +457,38 @@ fn reserved_and_path_like_file_names_are_refused() {
     assert!(set.write("runs.csv", b"y").is_err(), "twice in one set");
     assert!(!root.path().parent().unwrap().join("escape.csv").exists());
 }
+
+// Messages that echo a file or a user string never carry raw control characters (ANSI escapes,
+// NUL, carriage returns) to the terminal, and echoed input is truncated.
+#[test]
+fn messages_never_echo_control_characters() {
+    let raw = |s: &str| s.chars().any(|c| c.is_control() && c != '\n');
+    let long = "y".repeat(5000);
+    let mut errors = vec![
+        // A TOML parse error quoting the offending line.
+        Scenario::from_toml_str("base = \"paper\"\nx\u{1b}[31m\0 = = 1\n", "t.toml").unwrap_err(),
+        Scenario::from_toml_str(&format!("duration = \"{long}\u{1b}[2J\" = 1\n"), "t.toml")
+            .unwrap_err(),
+        // An unknown key and an unknown preset name.
+        Scenario::from_toml_str("base = \"paper\"\n\"k\u{1b}[31m\" = 1\n", "t.toml").unwrap_err(),
+        Scenario::preset("pa\u{1b}[31mper\0").unwrap_err(),
+        neurotrack::sweep::SweepSpec::from_toml_str(
+            "name = \"s\"\nbase = \"paper\"\n\"a\u{1b}]0;x\u{7}\" = 1\n",
+            Path::new("."),
+        )
+        .unwrap_err(),
+    ];
+    // merge: a sweep.json that is not JSON, a runs.csv with control characters in its header.
+    let dir = tempfile::tempdir().unwrap();
+    let shard = dir.path().join("s0");
+    std::fs::create_dir(&shard).unwrap();
+    std::fs::write(shard.join("sweep.json"), "{\"format\u{1b}[31m\0\": 1,,}").unwrap();
+    errors.push(
+        neurotrack::sweep::merge(std::slice::from_ref(&shard), &dir.path().join("o")).unwrap_err(),
+    );
+    for e in errors {
+        let msg = e.to_string();
+        assert!(!raw(&msg), "{msg:?}");
+        assert!(msg.len() < 4500, "{} bytes", msg.len());
+    }
+}

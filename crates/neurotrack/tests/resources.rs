@@ -130,3 +130,32 @@ fn merge_checks_claimed_counts_against_the_files() {
         assert!(!out.exists(), "{ptr}");
     }
 }
+
+// compare holds every controller's series at once: their total is capped, refused at once (before
+// any simulation or folder) with the total, the estimate and the cap.
+#[test]
+fn compare_bounds_the_total_of_its_series() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cmp");
+    let mut scn = neurotrack::Scenario::preset("paper").unwrap();
+    scn.duration = 10000.0;
+    let t = std::time::Instant::now();
+    let e = neurotrack::compare::compare(
+        &scn,
+        &neurotrack::compare::default_controllers(),
+        &out,
+        false,
+    )
+    .unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        matches!(e, neurotrack::Error::Config { .. })
+            && msg.contains(&neurotrack::limits::MAX_SERIES_ROWS_TOTAL.to_string())
+            && msg.contains("GB"),
+        "{msg}"
+    );
+    assert!(t.elapsed().as_secs() < 5);
+    assert!(!out.exists());
+    // One run of that length alone is within the per-run cap.
+    assert!(neurotrack::limits::check_series_total(1, 10_000_001).is_ok());
+}

@@ -77,3 +77,199 @@ fn a_dt_that_does_not_divide_the_duration_is_refused() {
     assert!(run(&scn, ControllerKind::C30, quick()).is_err());
     assert!(t.elapsed().as_secs() < 5);
 }
+
+// merge: a shard's runs.csv with a NaN or infinite metric, an unknown status or a non-finite
+// parameter is refused with the file and the field named (a summary of null would follow).
+#[test]
+fn merge_refuses_non_finite_metrics_and_unknown_statuses() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = neurotrack::sweep::SweepSpec::from_toml_str(
+        r#"
+name = "st"
+base = "paper"
+duration = 0.2
+controllers = ["kanayama"]
+[monte_carlo]
+samples = 2
+params = { "initial_pose.x" = { uniform = [1.0, 1.02] } }
+"#,
+        std::path::Path::new("."),
+    )
+    .unwrap();
+    let outcome = neurotrack::sweep::run_sweep(
+        &spec,
+        &neurotrack::sweep::SweepOptions {
+            jobs: Some(1),
+            shard: None,
+            progress: &neurotrack::progress::NoProgress,
+        },
+    )
+    .unwrap();
+    let shard = dir.path().join("s0");
+    neurotrack::sweep::write_outputs(&shard, &outcome).unwrap();
+    let csv = std::fs::read_to_string(shard.join("runs.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let cases = [
+        ("rms_e", "NaN", "`rms_e`"),
+        ("max_e", "inf", "`max_e`"),
+        ("status", "great", "`status`"),
+        ("initial_pose.x", "NaN", "`initial_pose.x`"),
+    ];
+    for (k, (field, value, named)) in cases.iter().enumerate() {
+        let mut bad_row = row.clone();
+        bad_row[col(field)] = value;
+        let bad = dir.path().join(format!("bad{k}"));
+        std::fs::create_dir(&bad).unwrap();
+        std::fs::copy(shard.join("sweep.json"), bad.join("sweep.json")).unwrap();
+        let mut lines: Vec<String> = csv.lines().map(String::from).collect();
+        lines[1] = bad_row.join(",");
+        std::fs::write(bad.join("runs.csv"), lines.join("\n") + "\n").unwrap();
+        let out = dir.path().join(format!("out{k}"));
+        let e = neurotrack::sweep::merge(std::slice::from_ref(&bad), &out).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.contains("runs.csv") && msg.contains(named) && msg.contains(value),
+            "{field}: {msg}"
+        );
+        assert!(!out.exists(), "{field}");
+    }
+}
+
+// A0 with an eigenvalue exactly 0 (computed as about -4.9e-31): refused by `run` and by `design`
+// alike, by one rule with a stated margin, as a configuration error naming the field.
+#[test]
+fn a_non_hurwitz_a0_is_refused_by_run_and_design_alike() {
+    let scn = scenario(
+        "[controllers.dnn_ism.dnn]\na0 = [[-10.0, 0.0, 0.0], [0.0, -10.0, 0.0], [0.1833, 0.0, 0.0]]\n",
+    );
+    let e = run(&scn, ControllerKind::DnnIsm, quick()).unwrap_err();
+    let d = neurotrack::design::design(&scn).unwrap_err();
+    for e in [e, d] {
+        let msg = e.to_string();
+        assert!(matches!(e, neurotrack::Error::Config { .. }), "{msg}");
+        assert!(
+            msg.contains("controllers.dnn_ism.dnn.a0")
+                && msg.contains("Hurwitz")
+                && msg.contains("1e-9"),
+            "{msg}"
+        );
+    }
+    // A margin well inside the rule still runs.
+    let ok = scenario(
+        "duration = 0.2\n[controllers.dnn_ism.dnn]\na0 = [[-10.0, 0.0, 0.0], [0.0, -10.0, 0.0], [0.1833, 0.0, -1e-6]]\n",
+    );
+    assert!(run(&ok, ControllerKind::DnnIsm, quick()).is_ok());
+}
+
+// Invalid design inputs are configuration errors (exit 2) naming the field and the rule, never
+// "infeasible" (exit 3).
+#[test]
+fn invalid_design_inputs_are_configuration_errors() {
+    for (field, value) in [
+        ("q", "-1.0"),
+        ("k_max", "0.0"),
+        ("k_max", "-5.0"),
+        ("qe", "1e308"),
+        ("q_phi", "1e300"),
+        ("mu", "-0.5"),
+    ] {
+        let scn = scenario(&format!("[design]\n{field} = {value}\n"));
+        let e = neurotrack::design::design(&scn).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            matches!(e, neurotrack::Error::Config { .. })
+                && msg.contains(&format!("`design.{field}`"))
+                && msg.contains("must be in"),
+            "{field} = {value}: {msg}"
+        );
+    }
+}
+
+// Configurations that overflow into inf/NaN are refused up front, naming the field and the bound.
+#[test]
+fn overflowing_configurations_are_refused_up_front() {
+    for (over, field) in [
+        (
+            "[controllers.dnn_ism.dnn]\nw_init_range = [0.0, 1e308]\n",
+            "controllers.dnn_ism.dnn.w_init_range",
+        ),
+        (
+            "[controllers.dnn_ism.dnn]\nk2 = 1e308\n",
+            "controllers.dnn_ism.dnn.k2",
+        ),
+        (
+            "[disturbance.d1]\nsines = [{ amp = 0.1, freq = 1e308, phase = 0.0 }]\n",
+            "disturbance.d1.sines.freq",
+        ),
+    ] {
+        let scn = Scenario::from_toml_str(&format!("base = \"paper\"\n{over}"), "t.toml");
+        let e = scn
+            .and_then(|s| run(&s, ControllerKind::DnnIsm, quick()).map(|_| ()))
+            .unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            matches!(e, neurotrack::Error::Config { .. })
+                && msg.contains(field)
+                && msg.contains("magnitude"),
+            "{over}: {msg}"
+        );
+    }
+}
+
+// The CSV writers never write inf or NaN as a value: a series row with inf is refused (NaN is
+// allowed only in the identifier's columns), and a non-finite metric is an empty cell (null).
+#[test]
+fn csv_writers_never_write_non_finite_values() {
+    let mut scn = scenario("duration = 0.05\n");
+    scn.duration = 0.05;
+    let good = run(&scn, ControllerKind::C30, quick()).unwrap();
+    let text = String::from_utf8(neurotrack::output::series_csv(&good).unwrap()).unwrap();
+    // c30 has no identifier: its NaN columns are the documented ones only.
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    for line in text.lines().skip(1) {
+        for (k, cell) in line.split(',').enumerate() {
+            let v: f64 = cell.parse().unwrap();
+            assert!(
+                v.is_finite() || (v.is_nan() && k >= 14),
+                "{} = {cell}",
+                header[k]
+            );
+        }
+    }
+    for poison in [f64::INFINITY, f64::NAN, f64::NEG_INFINITY] {
+        let mut bad = good.clone();
+        bad.series[1].x = poison;
+        let e = neurotrack::output::series_csv(&bad).unwrap_err();
+        assert!(e.to_string().contains("`x`"), "{e}");
+        let mut bad = good.clone();
+        bad.series[1].barrier = f64::INFINITY;
+        assert!(neurotrack::output::series_csv(&bad).is_err());
+    }
+    // runs.csv: a NaN or inf metric is written as an empty cell, never as `NaN`/`inf`.
+    let row = neurotrack::sweep::RunRow {
+        sample: 0,
+        controller: ControllerKind::C30,
+        params: vec![],
+        status: RunStatus::Diverged,
+        metrics: [
+            Some(f64::NAN),
+            Some(f64::INFINITY),
+            Some(1.0),
+            None,
+            None,
+            None,
+            None,
+            None,
+        ],
+        message: None,
+    };
+    let csv = String::from_utf8(neurotrack::sweep::runs_csv(&[], &[row]).unwrap()).unwrap();
+    let line = csv.lines().nth(1).unwrap();
+    assert!(
+        !line.to_lowercase().contains("nan") && !line.contains("inf"),
+        "{line}"
+    );
+    assert!(line.contains(",,1.0,"), "{line}");
+}

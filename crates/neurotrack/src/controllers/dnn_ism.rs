@@ -6,7 +6,7 @@
 use crate::controllers::ControllerKind;
 use crate::error::Result;
 use crate::scenario::schema::one;
-use crate::scenario::validate::{err, matrix3, max_real_eigenvalue, require_spd, scalar_or_matrix};
+use crate::scenario::validate::{err, matrix3, require_spd, scalar_or_matrix};
 use crate::scenario::{Checked, Scenario};
 use nalgebra::{Matrix2, Matrix2x3, Matrix3, Vector3};
 use neurotrack_core::prelude::*;
@@ -233,13 +233,8 @@ impl Scenario {
         let d = &c.dnn;
         let fd = "controllers.dnn_ism.dnn";
         let a0 = matrix3(&d.a0);
-        let re = max_real_eigenvalue(&a0);
-        if !(re < 0.0) {
-            return Err(err(
-                &format!("{fd}.a0"),
-                format!("must be Hurwitz (eq. (10)); its eigenvalues reach real part {re:.4}"),
-            ));
-        }
+        neurotrack_design::linalg::check_hurwitz(&a0)
+            .map_err(|rule| err(&format!("{fd}.a0"), format!("{rule} (eq. (10))")))?;
         require_spd(
             &format!("{fd}.k1"),
             &scalar_or_matrix::<3>(&format!("{fd}.k1"), &d.k1)?,
@@ -261,6 +256,7 @@ impl Scenario {
         if !(d.injection >= 0.0) {
             return Err(err(&format!("{fd}.injection"), "must be >= 0"));
         }
+        check_identifier_bounds(d)?;
         if d.w_init_range[0] > d.w_init_range[1] {
             return Err(err(
                 &format!("{fd}.w_init_range"),
@@ -463,4 +459,30 @@ fn describe_singularity(e: &SigmoidEntry) -> Option<String> {
         Singularity::Unbounded => Some(format!("(a = 0, b = {}) is unbounded", e.b)),
         Singularity::Degenerate => Some("is identically infinite".to_string()),
     }
+}
+
+/// The overflow bounds of the identifier: every entry of `k1`, `k2`, `p` at most
+/// [`crate::limits::MAX_PARAMETER_MAGNITUDE`], `w_init_range` within
+/// `±`[`crate::limits::MAX_INITIAL_WEIGHT`].
+fn check_identifier_bounds(d: &DnnCfg) -> Result<()> {
+    use crate::scenario::validate::check_magnitude;
+    let fd = "controllers.dnn_ism.dnn";
+    let entries = |m: &ScalarOrMatrix| -> Vec<f64> {
+        match m {
+            ScalarOrMatrix::Scalar(c) => vec![*c],
+            ScalarOrMatrix::Rows(r) => r.iter().flatten().copied().collect(),
+        }
+    };
+    for (f, m) in [("k1", &d.k1), ("k2", &d.k2), ("p", &d.p)] {
+        check_magnitude(
+            &format!("{fd}.{f}"),
+            entries(m),
+            crate::limits::MAX_PARAMETER_MAGNITUDE,
+        )?;
+    }
+    check_magnitude(
+        &format!("{fd}.w_init_range"),
+        d.w_init_range,
+        crate::limits::MAX_INITIAL_WEIGHT,
+    )
 }

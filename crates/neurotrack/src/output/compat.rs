@@ -1,49 +1,10 @@
-//! The series CSV and the helpers of the single-file writer (kept for the current callers; the
-//! commands move to [`OutputDir`](super::OutputDir) and [`OutputSet`](super::OutputSet)).
+//! The series CSV, JSON bytes and the run's output set (written through
+//! [`OutputDir`](super::OutputDir) and [`OutputSet`](super::OutputSet)).
 
 use super::{CancelToken, Command, Manifest, OutputDir};
 use crate::error::{Error, Result};
-use crate::runner::RunResult;
-use std::io::Write;
+use crate::runner::{Row, RunResult};
 use std::path::Path;
-
-/// Write `bytes` to `path` atomically: a fresh temporary in the same folder (never an existing
-/// path or link) is written, synced and renamed over `path`.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    write_atomic_with(path, |w| w.write_all(bytes))
-}
-
-/// Write `path` atomically through a buffered writer: `fill` writes into a fresh temporary in the
-/// same folder (created with `O_EXCL`, so a planted file or link is never opened), which is
-/// flushed, synced and renamed over `path`; on any error the temporary is removed and `path` is
-/// left as it was. Creates the folder if needed. This writes one file; a set of files that must
-/// appear together goes through [`OutputSet`](super::OutputSet).
-pub fn write_atomic_with(
-    path: &Path,
-    fill: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
-) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    if path.file_name().is_none() {
-        return Err(Error::io(path, "not a file name"));
-    }
-    let res = (|| {
-        let tmp = tempfile::Builder::new()
-            .prefix(super::TMP_PREFIX)
-            .tempfile_in(dir)?;
-        let (file, tmp_path) = tmp.into_parts();
-        let mut w = std::io::BufWriter::with_capacity(1 << 16, file);
-        fill(&mut w)?;
-        let f = w.into_inner().map_err(|e| e.into_error())?;
-        f.sync_all()?;
-        drop(f);
-        tmp_path.persist(path).map_err(|e| e.error)
-    })();
-    res.map_err(|e| Error::io(path, e))
-}
 
 /// Stream a run's series as CSV (header line first) into `w`.
 pub fn write_series_csv<W: std::io::Write>(result: &RunResult, w: W) -> std::io::Result<()> {
@@ -52,9 +13,51 @@ pub fn write_series_csv<W: std::io::Write>(result: &RunResult, w: W) -> std::io:
         w.write_record(CSV_HEADER)?;
     }
     for row in &result.series {
+        check_row(row)?;
         w.serialize(row)?;
     }
     w.flush()
+}
+
+/// The columns of a row that are NaN when not applicable (controllers without a DNN identifier):
+/// `e_hat1` ... `w2_norm`, the last 7 of [`CSV_HEADER`].
+const NAN_ALLOWED_FROM: usize = 14;
+
+/// No inf or NaN is ever written as a value: every column is finite, except that the identifier's
+/// columns may be NaN (not applicable); anything else is a bug, refused as an error.
+fn check_row(row: &Row) -> std::io::Result<()> {
+    let values = [
+        row.t,
+        row.x,
+        row.y,
+        row.theta,
+        row.x_d,
+        row.y_d,
+        row.theta_d,
+        row.e1,
+        row.e2,
+        row.e3,
+        row.v,
+        row.omega,
+        row.d1,
+        row.d2,
+        row.e_hat1,
+        row.e_hat2,
+        row.e_hat3,
+        row.barrier,
+        row.s_norm,
+        row.w1_norm,
+        row.w2_norm,
+    ];
+    for (k, v) in values.iter().enumerate() {
+        if !v.is_finite() && !(k >= NAN_ALLOWED_FROM && v.is_nan()) {
+            return Err(std::io::Error::other(format!(
+                "refusing to write the non-finite value {v} in column `{}` at t = {}",
+                CSV_HEADER[k], row.t
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// The CSV text of a run's series (header line first), in memory.

@@ -58,13 +58,12 @@ mod manifest;
 mod name;
 mod set;
 
-pub use compat::{
-    json_bytes, series_csv, write_atomic, write_atomic_with, write_run, write_run_into,
-    write_series_csv, CSV_HEADER,
-};
+pub use compat::{json_bytes, series_csv, write_run, write_run_into, write_series_csv, CSV_HEADER};
 pub use dir::{foreign_entries, OutputDir};
 pub use manifest::{verify, Manifest, ManifestEntry};
-pub use name::{printable, validate_name, MAX_NAME_LEN};
+pub use name::{
+    printable, printable_text, validate_name, MAX_ECHO_LINE, MAX_ECHO_LINES, MAX_NAME_LEN,
+};
 pub use set::{CancelToken, OutputSet, StreamedFile};
 
 use std::path::PathBuf;

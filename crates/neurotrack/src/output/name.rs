@@ -55,6 +55,40 @@ pub fn printable(s: &str) -> String {
     out
 }
 
+/// The longest line [`printable_text`] keeps, in characters.
+pub const MAX_ECHO_LINE: usize = 200;
+/// The most lines [`printable_text`] keeps.
+pub const MAX_ECHO_LINES: usize = 20;
+
+/// A multi-line message that may echo untrusted input (a parser's error quoting the file, a path,
+/// a name), made safe for a terminal: every control character but the line feed is escaped
+/// (ANSI escapes, NUL, carriage returns), each line is cut to [`MAX_ECHO_LINE`] characters and
+/// the text to [`MAX_ECHO_LINES`] lines, each cut marked with `...`.
+pub fn printable_text(s: &str) -> String {
+    let mut out = String::with_capacity(s.len().min(MAX_ECHO_LINE * MAX_ECHO_LINES));
+    for (k, line) in s.split('\n').enumerate() {
+        if k == MAX_ECHO_LINES {
+            out.push_str("\n...");
+            break;
+        }
+        if k > 0 {
+            out.push('\n');
+        }
+        for (n, c) in line.chars().enumerate() {
+            if n == MAX_ECHO_LINE {
+                out.push_str("...");
+                break;
+            }
+            if c.is_control() {
+                out.extend(c.escape_debug());
+            } else {
+                out.push(c);
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

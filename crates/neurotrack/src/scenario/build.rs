@@ -75,6 +75,7 @@ impl Scenario {
                 format!("at most {MAX_SINES} sinusoids"),
             ));
         }
+        check_sines(cfg, field)?;
         for s in &cfg.sines {
             d.push_sine(Sine {
                 amp: s.amp,
@@ -169,4 +170,29 @@ impl Scenario {
         let p = &self.initial_pose;
         neurotrack_core::error::tracking_error(&Pose::new(p.x, p.y, p.theta), &r)
     }
+}
+
+/// The overflow bounds of a channel's sinusoids: `freq`, `phase` and `band_limited.max_freq` at
+/// most [`crate::limits::MAX_PARAMETER_MAGNITUDE`] (a larger `freq * t` overflows to NaN).
+fn check_sines(cfg: &ChannelCfg, field: &str) -> Result<()> {
+    use crate::limits::MAX_PARAMETER_MAGNITUDE as MAX;
+    use crate::scenario::validate::check_magnitude;
+    check_magnitude(
+        &format!("{field}.sines.freq"),
+        cfg.sines.iter().map(|s| s.freq),
+        MAX,
+    )?;
+    check_magnitude(
+        &format!("{field}.sines.phase"),
+        cfg.sines.iter().map(|s| s.phase),
+        MAX,
+    )?;
+    if let Some(bl) = cfg.band_limited {
+        check_magnitude(
+            &format!("{field}.band_limited.max_freq"),
+            [bl.max_freq],
+            MAX,
+        )?;
+    }
+    Ok(())
 }

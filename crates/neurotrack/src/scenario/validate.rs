@@ -238,3 +238,21 @@ impl Scenario {
         }
     }
 }
+
+/// `Err` naming `field` unless every value is finite with magnitude `<= max` (the overflow
+/// bounds of [`crate::limits`]: a value above them would write inf or NaN into the outputs).
+pub(crate) fn check_magnitude(
+    field: &str,
+    values: impl IntoIterator<Item = f64>,
+    max: f64,
+) -> Result<()> {
+    for v in values {
+        if !(v.abs() <= max) {
+            return Err(err(
+                field,
+                format!("every value must be finite with magnitude <= {max:e} (got {v:e}); larger values overflow the simulation"),
+            ));
+        }
+    }
+    Ok(())
+}

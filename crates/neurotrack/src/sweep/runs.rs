@@ -3,6 +3,7 @@
 use super::params::ParamValue;
 use crate::controllers::ControllerKind;
 use crate::error::{Error, Result};
+use crate::output::printable;
 use crate::status::RunStatus;
 use std::path::Path;
 
@@ -68,7 +69,12 @@ pub fn runs_csv(params: &[String], rows: &[RunRow]) -> Result<Vec<u8>> {
         rec.extend(
             r.metrics
                 .iter()
-                .map(|m| m.map(|x| format!("{x:?}")).unwrap_or_default()),
+                // A non-finite metric is not defined: an empty cell (null), as in JSON.
+                .map(|m| {
+                    m.filter(|x| x.is_finite())
+                        .map(|x| format!("{x:?}"))
+                        .unwrap_or_default()
+                }),
         );
         rec.push(r.message.clone().unwrap_or_default());
         w.write_record(&rec).map_err(e)?;
@@ -90,7 +96,9 @@ pub fn parse_runs_csv(bytes: &[u8], params: &[String], what: &Path) -> Result<Ve
     let want = runs_csv_header(params);
     if header != want {
         return Err(bad(format!(
-            "header {header:?} does not match the sweep's {want:?}"
+            "header `{}` does not match the sweep's `{}`",
+            printable(&header.join(",")),
+            printable(&want.join(","))
         )));
     }
     let np = params.len();
@@ -98,28 +106,65 @@ pub fn parse_runs_csv(bytes: &[u8], params: &[String], what: &Path) -> Result<Ve
     for (line, rec) in rd.records().enumerate() {
         let rec = rec.map_err(|e| Error::csv(what, e))?;
         let row_err = |m: &str| bad(format!("row {}: {m}", line + 1));
-        let sample = rec[0]
-            .parse::<usize>()
-            .map_err(|_| row_err("bad sample index"))?;
+        let sample = rec[0].parse::<usize>().map_err(|_| {
+            row_err(&format!(
+                "field `sample` = `{}` is not a sample index",
+                printable(&rec[0])
+            ))
+        })?;
         let params = (0..np)
-            .map(|k| ParamValue::parse_cell(&rec[2 + k]).ok_or_else(|| row_err("bad parameter")))
+            .map(|k| {
+                ParamValue::parse_cell(&rec[2 + k])
+                    .filter(|v| !matches!(v, ParamValue::Float(x) if !x.is_finite()))
+                    .ok_or_else(|| {
+                        row_err(&format!(
+                            "field `{}` = `{}` is not a finite number",
+                            printable(&params[k]),
+                            printable(&rec[2 + k])
+                        ))
+                    })
+            })
             .collect::<Result<Vec<_>>>()?;
         let mut metrics = [None; 8];
         for (k, m) in metrics.iter_mut().enumerate() {
-            let cell = &rec[3 + np + k];
-            if !cell.is_empty() {
-                *m = Some(cell.parse::<f64>().map_err(|_| row_err("bad metric"))?);
-            }
+            *m = parse_metric(&rec[3 + np + k], METRICS[k]).map_err(|m| row_err(&m))?;
         }
         let message = &rec[3 + np + 8];
+        let field = |name: &str, cell: &str| {
+            row_err(&format!(
+                "field `{name}`: unknown {name} `{}`",
+                printable(cell)
+            ))
+        };
         rows.push(RunRow {
             sample,
-            controller: rec[1].parse().map_err(|_| row_err("unknown controller"))?,
+            controller: rec[1].parse().map_err(|_| field("controller", &rec[1]))?,
             params,
-            status: rec[2 + np].parse().map_err(|_| row_err("unknown status"))?,
+            status: rec[2 + np]
+                .parse()
+                .map_err(|_| field("status", &rec[2 + np]))?,
             metrics,
             message: (!message.is_empty()).then(|| message.to_string()),
         });
     }
     Ok(rows)
+}
+
+/// A metric cell of `runs.csv`: empty (not defined) or a finite number; NaN and infinities are
+/// never written, so a file holding one was not written by neurotrack.
+fn parse_metric(cell: &str, name: &str) -> std::result::Result<Option<f64>, String> {
+    if cell.is_empty() {
+        return Ok(None);
+    }
+    match cell.parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(Some(x)),
+        Ok(_) => Err(format!(
+            "field `{name}` = `{}` is not finite (a metric is a finite number or empty)",
+            printable(cell)
+        )),
+        Err(_) => Err(format!(
+            "field `{name}` = `{}` is not a number",
+            printable(cell)
+        )),
+    }
 }
