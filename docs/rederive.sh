@@ -9,7 +9,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 # NEUROTRACK=path/to/neurotrack uses that binary instead of building one.
 if [ -z "${NEUROTRACK:-}" ]; then
-  cargo build --release -q -p neurotrack-cli --example choices -p neurotrack
+  # Two builds: with --example, cargo builds that example only, not the binary.
+  cargo build --release -q -p neurotrack-cli
+  cargo build --release -q -p neurotrack --example choices
 fi
 NT=${NEUROTRACK:-$PWD/target/release/neurotrack}
 CHOICES=$PWD/target/release/examples/choices
@@ -62,6 +64,12 @@ v = [vw(t)[0] for t in ts]; w = [abs(vw(t)[1]) for t in ts]
 print(f"  {'v_d range [m/s]':58} = [{min(v):.4f}, {max(v):.4f}]")
 print(f"  {'max |omega_d| [rad/s]':58} = {max(w):.4f}")
 print(f"  {'period 2 pi / w0 [s]':58} = {2 * math.pi / w0:.2f}")
+tt = [i * 1e-3 for i in range(int(2 * math.pi / 1e-3) + 1)]
+d1 = [0.5 * math.sin(3 * t) + 0.3 for t in tt]; d2 = [0.5 * math.cos(t) + 0.3 for t in tt]
+print(f"  {'d1 range, d2 range over one period':58} = [{min(d1):.3f}, {max(d1):.3f}], [{min(d2):.3f}, {max(d2):.3f}]")
+print(f"  {'input gains 1 + d_i range':58} = [{1 + min(d1 + d2):.3f}, {1 + max(d1 + d2):.3f}]")
+print(f"  {'theta_d(0) = atan2(y_d(0)dot, x_d(0)dot), minus theta(0)':58} = {math.atan2(2 * w0, 0.0):.4f}, {math.atan2(2 * w0, 0.0) - 1.5:.4f}")
+print(f"  {'A0 (lower triangular) eigenvalues':58} = -10, -10, -10")
 dmax, dmin, gamma = 0.8, -0.2, 0.75
 print(f"  {'rho = (|d|max sqrt(wmax^2 + vmax^2) + gamma)/(1 + dmin)':58} = {(dmax * math.hypot(max(w), max(v)) + gamma) / (1 + dmin):.4f}")
 PY
@@ -88,6 +96,9 @@ l2 = sum(sum(x * x for x in c2) / (4 * ai) ** 2 for ai in a2)
 print(f"  {'sum 1/a^2 over the 6 pole-free sigma1 entries':58} = {s1:.5f}")
 print(f"  {'L_sigma2 = sum |c|^2/(4a)^2':58} = {l2:.4f}")
 print(f"  {'q = sigma1^+ + L_sigma2':58} = {s1 + l2:.5f}")
+b2 = (50 * 1.5, 50 * 1.7)
+print(f"  {'|sigma2(0)|^2 = sum 1/(a + b)^2, a = 7.5, 10.5, b = 75, 85':58} = {sum(1 / (a + b) ** 2 for a, b in zip(a2, b2)):.3g}")
+print(f"  {'W1^+, W2^+ (max ||W||_F^2 over the box [0, 1])':58} = 9, 4")
 PY
   run paper --preset paper
   say "paper run: sigmoid sign changes" "$(get paper sigmoid.sign_changes d)"
@@ -107,6 +118,7 @@ n2 = sum(x * x for x in e)
 print(f"  {'e(0)':58} = ({e[0]:.7f}, {e[1]:.6f}, {e[2]:.6f})")
 print(f"  {'|e(0)|^2':58} = {n2:.8f}")
 print(f"  {'280 |e(0)|^2, 2800 |e(0)|^2':58} = {280 * n2:.4f}, {2800 * n2:.4f}")
+print(f"  {'margin Delta^+ - 2800 |e(0)|^2':58} = {15 - 2800 * n2:.3f}")
 PY
   run paper --preset paper
   say "paper run: barrier.initial" "$(get paper barrier.initial .6g)"
@@ -123,6 +135,9 @@ if section asprinted; then
   for dt in 1e-3 5e-4 2e-4 1e-4; do
     run "ap$dt" --preset paper-as-printed --dt "$dt" --duration 5
     say "as printed (P = 2800 I, rho = 2.245), dt = $dt: status at t" "$(get "ap$dt" status) at $(get "ap$dt" simulated_s .4g) s"
+  done
+  for dt in 1e-3 5e-4; do
+    say "  dt = $dt: max |e_hat|, max |s| over [0, 0.25 s]" "$(series "ap$dt" '"%.2g, %.2g" % (max(math.sqrt(a*a+b*b+c*c) for t,a,b,c in zip(col["t"],col["e_hat1"],col["e_hat2"],col["e_hat3"]) if t <= 0.25), max(x for t, x in zip(col["t"], col["s_norm"]) if t <= 0.25))')"
   done
   say "  dt = 1e-4: ||W2||_F first, max" "$(series ap1e-4 '"%.3g, %.3g" % (col["w2_norm"][0], max(col["w2_norm"]))')"
   say "  dt = 1e-4: max v [m/s] over [0, stop - 0.1 s]" "$(series ap1e-4 '"%.3g" % max(v for t, v in zip(col["t"], col["v"]) if t <= col["t"][-1] - 0.1)')"
@@ -160,8 +175,26 @@ if section working; then
     toml "f$seed" "base = \"paper\"\n[controllers.dnn_ism]\nweights = \"frozen\"\n[controllers.dnn_ism.dnn]\nw_init_seed = $seed"
     run "s$seed" --config "$W/s$seed.toml"
     run "f$seed" --config "$W/f$seed.toml"
-    say "W(0) seed $seed: rms_e adaptive, frozen" "$(get "s$seed" rms_e), $(get "f$seed" rms_e)"
+    say "W(0) seed $seed: rms_e adaptive, frozen (status)" "$(get "s$seed" rms_e), $(get "f$seed" rms_e) ($(get "f$seed" status))"
   done
+  python3 - "$W" <<'PY'
+import json, statistics, sys
+def m(n): return json.load(open(f"{sys.argv[1]}/{n}/metrics.json"))
+a = [m(f"s{k}")["rms_e"] for k in range(10)]
+fr = [m(f"f{k}") for k in range(10)]
+f = [x["rms_e"] for x in fr if x["status"] == "ok"]
+bad = [f"seed {k}: {x['status']} at {x['simulated_s']:.3g} s" for k, x in enumerate(fr) if x["status"] != "ok"]
+print(f"  {'seeds 0-9 adaptive: rms_e median, min, max':58} = {statistics.median(a):.4g}, {min(a):.4g}, {max(a):.4g}")
+print(f"  {'seeds 0-9 frozen, runs that finish: n, median, min, max':58} = {len(f)}, {statistics.median(f):.4g}, {min(f):.4g}, {max(f):.4g}")
+print(f"  {'seeds 0-9 frozen, runs that stop':58} = {'; '.join(bad) or 'none'}")
+PY
+  say "ism rms_e / dnn-ism rms_e - 1 [%]" "$(python3 -c "print(round(100 * ($(get ism rms_e .6g)/$(get dnn rms_e .6g) - 1), 2))")"
+  rho=$(get dnn rho .17g)
+  toml rho0 "base = \"paper\"\n[controllers.dnn_ism]\nrho = $rho"
+  toml rho1 "base = \"paper\"\n[controllers.dnn_ism]\nrho = $(python3 -c "print(repr($rho + 1e-9))")"
+  run rho0 --config "$W/rho0.toml"
+  run rho1 --config "$W/rho1.toml"
+  say "rho = $rho, rho + 1e-9: rms_e" "$(get rho0 rms_e .6g), $(get rho1 rms_e .6g)"
 fi
 
 if section design; then
@@ -187,6 +220,15 @@ PY
   "$NT" design --config "$W/a0.toml" --json >"$W/a0.json" 2>/dev/null || true
   say "model a0: K, max mu" "$(python3 -c "import json; d=json.load(open('$W/a0.json')); print([[round(x, 3) for x in r] for r in d['theorem2']['K']], round(d['theorem2_max_mu'], 2))")"
   say "model a0: paper K max mu for u0 = +K e, -K e" "$(python3 -c "import json; d=json.load(open('$W/a0.json'))['paper_k_check']; print(round(d['u0_plus_K']['max_mu'], 1), round(d['u0_minus_K']['max_mu'], 1))")"
+  toml qe01 'base = "paper"\n[design]\nqe = 0.1'
+  "$NT" design --config "$W/qe01.toml" --json >/dev/null 2>&1 && qs=0 || qs=$?
+  say "model sliding with Qe = 0.1 I: exit code" "$qs"
+  for i in 1 2 3 4 5 6 7 8 9 10; do "$NT" design --preset paper --json 2>/dev/null >"$W/t$i.json" || true; done
+  say "solve_ms over 10 calls (15), Theorem 2: min-max [ms]" "$(python3 -c "
+import json
+d = [json.load(open('$W/t%d.json' % i)) for i in range(1, 11)]
+r = [x['riccati']['solve_ms'] for x in d]; t = [x['theorem2']['solve_ms'] for x in d]
+print('%.2g-%.2g, %.2g-%.2g' % (min(r), max(r), min(t), max(t)))")"
   run a0run --config "$W/a0.toml" --design auto
   say "model a0 with --design auto: rms_e" "$(get a0run rms_e .3g)"
   run autorun --preset paper --design auto
@@ -199,8 +241,15 @@ if section extension; then
   run ext --preset paper-identifier
   say "extension: rms |Delta|, rms |e|, ratio" "$(get ext identification.rms_delta .3g), $(get ext identification.rms_e .3g), $(python3 -c "print(round($(get ext identification.rms_delta .6g)/$(get ext identification.rms_e .6g), 3))")"
   say "extension: max barrier ratio after 0.1 s" "$(get ext barrier.max_ratio_after_0_1s .3g)"
+  say "extension: ||W2||_F over [10, 60] s: median, max" "$(series ext '"%.3g, %.3g" % (lambda w: (sorted(w)[len(w) // 2], max(w)))([x for t, x in zip(col["t"], col["w2_norm"]) if t >= 10])')"
+  say "extension: rms e3 over [10, 60] s" "$(series ext '"%.2g" % math.sqrt(sum(x*x for t, x in zip(col["t"], col["e3"]) if t >= 10) / sum(1 for t in col["t"] if t >= 10))')"
+  say "K1/Delta^+ paper, extension; K2/Delta^+ extension / paper" "$(python3 -c "print(round(10.5/15, 3), round(0.014/0.02, 3), round((133.33/0.02)/(10.7/15)))")"
   run paper --preset paper
   say "paper identifier: rms |Delta| / rms |e|" "$(python3 -c "print(round($(get paper identification.rms_delta .6g)/$(get paper identification.rms_e .6g), 2))")"
+  say "paper: lambda = K2 p |sigma2|^2/(Gamma 10), Gamma = 15 - p rms|Delta|^2" "$(python3 -c "
+g = 15 - 2800 * $(get paper identification.rms_delta .6g) ** 2
+lam = 10.7 * 2800 * (1 / 82.5 ** 2 + 1 / 95.5 ** 2) / (g * 10)
+print('%.2g rad/s (Gamma %.3g), 3 rad/s / lambda = %.0f' % (lam, g, 3 / lam))")"
   for rho in 0.05 0.1 0.25 0.5 0.75 1.0 1.5 2.245; do
     toml "r$rho" "base = \"paper-identifier\"\n[controllers.dnn_ism]\nrho = $rho"
     run "rd$rho" --config "$W/r$rho.toml" --controller dnn-ism

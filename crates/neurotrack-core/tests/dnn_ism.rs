@@ -184,6 +184,8 @@ fn sliding_variable_stays_within_rho_dt() {
         assert_eq!(r.samples[0].2, Vector2::zeros(), "s(0) = 0");
         let max_s = r.samples.iter().map(|x| x.2.norm()).fold(0.0, f64::max);
         let bound = (rho + big_f) * DT;
+        // Printed for docs/paper-notes.md (`-- --nocapture`).
+        println!("rho {rho:.3}: max |s| / (rho dt) = {:.3}", max_s / (rho * DT));
         assert!(
             max_s <= bound * (1.0 + 1e-9),
             "rho {rho}: max |s| {max_s:e} > {bound:e}"
@@ -247,6 +249,8 @@ fn the_matched_disturbance_is_rejected_to_o_rho_dt() {
     };
     let with = tail(&run(pure_ism(rho, SwitchLaw::Unit), e0, 10_000));
     let without = tail(&run(pure_ism(0.0, SwitchLaw::Unit), e0, 10_000));
+    // Printed for docs/paper-notes.md (`-- --nocapture`).
+    println!("max |e| over [5, 10] s: with switching {with:.2e}, without {without:.2e}");
     // |e^{Abar t} e(0)| < 1e-12 for t >= 5 s (eigenvalues near -10): the transient is gone.
     assert!(with <= bound_m * gain, "{with:e} > {:e}", bound_m * gain);
     assert!(
