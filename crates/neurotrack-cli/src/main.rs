@@ -74,9 +74,10 @@ enum Command {
         /// Override the step, s.
         #[arg(long, allow_negative_numbers = true)]
         dt: Option<f64>,
-        /// Output folder.
-        #[arg(long, default_value = "out")]
-        out: PathBuf,
+        /// Output folder (default: out/run-NAME-CONTROLLER, with -design-auto or -design after
+        /// it when --design is given; NAME is the scenario's name).
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Write into a folder that holds files not written by neurotrack (they are kept).
         #[arg(long)]
         force: bool,
@@ -164,6 +165,32 @@ enum Command {
     },
 }
 
+/// The default folder of `neurotrack run`: `out/run-NAME-CONTROLLER[-design[-auto]]`, so that
+/// runs of different scenarios, controllers or gains do not overwrite each other. Characters of
+/// the scenario's name other than ASCII letters, digits, `-`, `_` and `.` become `_`.
+fn default_run_out(
+    name: &str,
+    kind: ControllerKind,
+    design: Option<&str>,
+) -> PathBuf {
+    let safe: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let suffix = match design {
+        None => "",
+        Some("auto") => "-design-auto",
+        Some(_) => "-design",
+    };
+    PathBuf::from("out").join(format!("run-{safe}-{kind}{suffix}"))
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     progress::install_signal_handler();
@@ -208,6 +235,7 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
                 Some(name) => parse_controller(&name)?,
                 None => scn.controller,
             };
+            let out = out.unwrap_or_else(|| default_run_out(&scn.name, kind, design.as_deref()));
             // Validate first (the step count in O(1), then the scenario), prepare the folder
             // (locked, foreign files refused) before simulating, write the set after.
             neurotrack::runner::check_steps(&scn)?;

@@ -325,3 +325,26 @@ fn too_many_runs_per_process_are_refused_with_the_shard_way_out() {
         assert!(!root.path().join("out").exists());
     }
 }
+
+#[test]
+fn run_without_out_writes_a_folder_named_after_scenario_controller_and_gain() {
+    let root = tempfile::tempdir().unwrap();
+    for (extra, folder) in [
+        (&[][..], "out/run-paper-c30"),
+        (&["--controller", "kanayama"][..], "out/run-paper-kanayama"),
+    ] {
+        let mut args = vec!["run", "--preset", "paper", "--duration", "0.05"];
+        if extra.is_empty() {
+            args.extend(["--controller", "c30"]);
+        }
+        args.extend(extra);
+        let o = bin().current_dir(root.path()).args(&args).output().unwrap();
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        assert!(
+            root.path().join(folder).join("metrics.json").is_file(),
+            "{folder}: {}",
+            text(&o.stdout)
+        );
+        assert!(text(&o.stdout).contains(folder), "{}", text(&o.stdout));
+    }
+}
