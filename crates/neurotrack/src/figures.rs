@@ -220,6 +220,12 @@ pub fn fig4_states(runs: &[Drawn]) -> Figure {
     for (name, label, dlabel, f, fr) in comps {
         let mut p = Panel::new(format!("{name} against the reference")).labels("t [s]", label);
         let mut d = Panel::new(format!("deviation {dlabel}")).labels("t [s]", dlabel);
+        for r in runs {
+            p = p.series(series(r, &format!("{name}, {}", r.label), f));
+            d = d.series(series(r, &r.label, move |row| f(row) - fr(row)));
+        }
+        // The reference last, on top: its dashes leave the runs visible in their gaps, while
+        // drawn first it would be hidden under runs that track it closely.
         if let Some(first) = runs.first() {
             p = p.series(reference_series(
                 first.run,
@@ -227,29 +233,15 @@ pub fn fig4_states(runs: &[Drawn]) -> Figure {
                 fr,
             ));
         }
-        for r in runs {
-            p = p.series(series(r, &format!("{name}, {}", r.label), f));
-            d = d.series(series(r, &r.label, move |row| f(row) - fr(row)));
-        }
         fig = fig.panel(p).panel(d);
     }
     fig
 }
 
-/// Fig. 5: the X-Y plane.
+/// Fig. 5: the X-Y plane, the reference drawn last (on top, dashed) so that it stays visible.
+/// 1200 px wide like Figs. 2, 3, 6 and 7, so its text has their size.
 pub fn fig5_xy(runs: &[Drawn], title: &str) -> Figure {
     let mut p = Panel::new("").labels("x [m]", "y [m]").equal_aspect();
-    if let Some(first) = runs.first() {
-        p = p.series(
-            Series::new(
-                "desired",
-                col(&first.run.series, |r| r.x_d),
-                col(&first.run.series, |r| r.y_d),
-            )
-            .color(REFERENCE.color)
-            .style(REFERENCE.line),
-        );
-    }
     for d in runs {
         p = p.series(
             Series::new(
@@ -261,7 +253,18 @@ pub fn fig5_xy(runs: &[Drawn], title: &str) -> Figure {
             .style(d.style.line),
         );
     }
-    Figure::new(title, 1000, 900).panel(p)
+    if let Some(first) = runs.first() {
+        p = p.series(
+            Series::new(
+                "desired",
+                col(&first.run.series, |r| r.x_d),
+                col(&first.run.series, |r| r.y_d),
+            )
+            .color(REFERENCE.color)
+            .style(REFERENCE.line),
+        );
+    }
+    Figure::new(title, 1200, 1080).panel(p)
 }
 
 /// Fig. 6: `|e|` of each run, linear and log scale.

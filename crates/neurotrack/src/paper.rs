@@ -280,8 +280,8 @@ pub fn reproduce(
         ),
         (
             "fig2b_identification_as_printed",
-            "Fig. 2 for the as-printed reading: ê stays at 0 until the barrier is crossed (marked), where the run stops",
-            figures::fig2_identification(printed, "Fig. 2, as printed: ê stays at 0 until the barrier is crossed"),
+            "Fig. 2 for the as-printed reading: ê stays near 0 until the barrier is crossed (marked), where the run stops",
+            figures::fig2_identification(printed, "Fig. 2, as printed: ê stays near 0 until the barrier is crossed"),
         ),
         (
             "fig2c_identifier_side_by_side",
@@ -448,7 +448,7 @@ fn findings(
     }
     match printed.barrier.and_then(|b| b.violated_at) {
         Some(t) => f.push(format!(
-            "As printed, eqs. (19)-(21) leave e_hat and s at 0 (u1 = -phi2 cancels the DNN terms), so the robot runs open loop and the barrier is crossed at t = {t:.3} s: the printed controller cannot reproduce Figs. 2-6."
+            "As printed, eqs. (19)-(21) leave e_hat and s near 0 (u1 = -phi2 cancels the DNN terms), so only W2 sigma2(e), driven by the learning law with Delta = -e, acts on the robot, and the barrier is crossed at t = {t:.3} s: the printed controller cannot reproduce Figs. 2-6."
         )),
         None => f.push(format!("As printed: status {}.", printed.status)),
     }

@@ -65,7 +65,7 @@ fn paper_writes_every_file_whole() {
         (
             "fig5_xy",
             &["desired", "DNN + ISMC", "controller (30)"],
-            (1000, 900),
+            (1200, 1080),
         ),
         (
             "fig6_error_norm",
