@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Re-derives every number quoted in docs/paper-notes.md, section by section.
-#   bash docs/rederive.sh            # all sections (about a minute in release mode)
+#   bash docs/rederive.sh            # all sections: about 80 s of CPU time (measured: 77 s user +
+#                                    # sys; 12 min wall clock on a 2-core machine at load 16)
 #   bash docs/rederive.sh asprinted  # one section (names: see the `section` calls below)
 # Each line printed is "label = value"; the notes cite the section and label next to each number.
 # Simulated numbers come from `neurotrack run/design/compare` (metrics.json read with python3);

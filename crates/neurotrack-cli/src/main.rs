@@ -168,11 +168,7 @@ enum Command {
 /// The default folder of `neurotrack run`: `out/run-NAME-CONTROLLER[-design[-auto]]`, so that
 /// runs of different scenarios, controllers or gains do not overwrite each other. Characters of
 /// the scenario's name other than ASCII letters, digits, `-`, `_` and `.` become `_`.
-fn default_run_out(
-    name: &str,
-    kind: ControllerKind,
-    design: Option<&str>,
-) -> PathBuf {
+fn default_run_out(name: &str, kind: ControllerKind, design: Option<&str>) -> PathBuf {
     let safe: String = name
         .chars()
         .map(|c| {

@@ -185,7 +185,10 @@ fn sliding_variable_stays_within_rho_dt() {
         let max_s = r.samples.iter().map(|x| x.2.norm()).fold(0.0, f64::max);
         let bound = (rho + big_f) * DT;
         // Printed for docs/paper-notes.md (`-- --nocapture`).
-        println!("rho {rho:.3}: max |s| / (rho dt) = {:.3}", max_s / (rho * DT));
+        println!(
+            "rho {rho:.3}: max |s| / (rho dt) = {:.3}",
+            max_s / (rho * DT)
+        );
         assert!(
             max_s <= bound * (1.0 + 1e-9),
             "rho {rho}: max |s| {max_s:e} > {bound:e}"
