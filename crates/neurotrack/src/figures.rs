@@ -55,6 +55,8 @@ pub fn controller_style(controller: ControllerKind) -> Style {
         ControllerKind::DnnIsmBl => colors::PURPLE,
         ControllerKind::SuperTwisting => colors::GREEN,
         ControllerKind::Kanayama => colors::BROWN,
+        ControllerKind::Fosm => colors::MAGENTA,
+        ControllerKind::ApproxLin => colors::TEAL,
     };
     Style {
         color,

@@ -23,8 +23,14 @@ use crate::param::{positive, InvalidParam};
 use crate::plant::Input;
 use crate::reference::RefSample;
 
-/// How the gains of [`ApproxLin`] are chosen.
+/// How the gains of [`ApproxLin`] are chosen (in a configuration file: a table `scheduled` or
+/// `constant`).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(rename_all = "snake_case", deny_unknown_fields)
+)]
 pub enum ApproxLinGains {
     /// The textbook schedule `k_x = k_theta = 2 zeta a`, `k_y = (a^2 - omega_d^2) / v_d`,
     /// re-evaluated at every sample.
@@ -47,6 +53,8 @@ pub enum ApproxLinGains {
 
 /// The approximate-linearisation tracking controller.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct ApproxLin {
     /// The gains.
     pub gains: ApproxLinGains,

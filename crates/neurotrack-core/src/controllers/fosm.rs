@@ -23,6 +23,8 @@ use crate::plant::Input;
 
 /// The FOSM controller of Mera, Rios and Martinez (2020).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Fosm {
     /// Gain `k1 > 0` of the longitudinal channel, m/s.
     pub k1: f64,

@@ -15,7 +15,10 @@ use crate::error::{Error, Result};
 pub use crate::runner::Reporting;
 use crate::runner::SigmoidReport;
 use crate::scenario::{Checked, Scenario};
-use neurotrack_core::controllers::{Controller, DnnIsm, Kanayama, Maghenem, SuperTwisting};
+use neurotrack_core::controllers::{
+    ApproxLin, ApproxLinGains, Controller, DnnIsm, Fosm, Kanayama, Maghenem, SuperTwisting,
+};
+use neurotrack_core::param::InvalidParam;
 use serde::{Deserialize, Serialize};
 
 /// A controller, by its public name (`dnn-ism`, `c30`, ...).
@@ -37,17 +40,23 @@ pub enum ControllerKind {
     Kanayama,
     /// Super-twisting sliding mode after Rochel et al. 2022.
     SuperTwisting,
+    /// First-order sliding mode of Mera, Rios and Martinez 2020 (extension, not in the paper).
+    Fosm,
+    /// Approximate linearisation with the textbook gain schedule (extension, not in the paper).
+    ApproxLin,
 }
 
 impl ControllerKind {
     /// Every controller, in the order `presets` lists them and `compare` runs them by default.
-    pub const ALL: [ControllerKind; 6] = [
+    pub const ALL: [ControllerKind; 8] = [
         ControllerKind::DnnIsm,
         ControllerKind::DnnIsmBl,
         ControllerKind::Ism,
         ControllerKind::C30,
         ControllerKind::Kanayama,
         ControllerKind::SuperTwisting,
+        ControllerKind::Fosm,
+        ControllerKind::ApproxLin,
     ];
 
     /// The public name (CLI, TOML, outputs).
@@ -59,6 +68,8 @@ impl ControllerKind {
             ControllerKind::C30 => "c30",
             ControllerKind::Kanayama => "kanayama",
             ControllerKind::SuperTwisting => "super-twisting",
+            ControllerKind::Fosm => "fosm",
+            ControllerKind::ApproxLin => "approx-lin",
         }
     }
 
@@ -77,6 +88,12 @@ impl ControllerKind {
             ControllerKind::C30 => "Maghenem-Loria-Panteley, eq. (30) of the paper",
             ControllerKind::Kanayama => "Kanayama et al. 1990",
             ControllerKind::SuperTwisting => "super-twisting sliding mode after Rochel et al. 2022",
+            ControllerKind::Fosm => {
+                "first-order sliding mode of Mera, Rios and Martinez 2020 (extension)"
+            }
+            ControllerKind::ApproxLin => {
+                "approximate linearisation, textbook gain schedule (extension)"
+            }
         }
     }
 
@@ -87,6 +104,8 @@ impl ControllerKind {
             ControllerKind::C30 => "c30",
             ControllerKind::Kanayama => "kanayama",
             ControllerKind::SuperTwisting => "super_twisting",
+            ControllerKind::Fosm => "fosm",
+            ControllerKind::ApproxLin => "approx_lin",
         }
     }
 
@@ -111,20 +130,10 @@ impl std::fmt::Display for ControllerKind {
     }
 }
 
-/// Levenshtein distance between two short ASCII-ish strings (case-insensitive).
+/// Levenshtein distance between two names, case-insensitive (the suggestions for controller,
+/// preset and `--design` names).
 pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.to_lowercase().chars().collect();
-    let b: Vec<char> = b.to_lowercase().chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.iter().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, cb) in b.iter().enumerate() {
-            let sub = prev[j] + usize::from(ca != cb);
-            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        prev = cur;
-    }
-    prev[b.len()]
+    strsim::levenshtein(&a.to_lowercase(), &b.to_lowercase())
 }
 
 /// The closest known name to a misspelt one, when it is close enough to be a typo.
@@ -197,7 +206,31 @@ pub fn build<V: WithController>(
         ControllerKind::C30 => (v.with(kind, c.c30), Vec::new()),
         ControllerKind::Kanayama => (v.with(kind, c.kanayama), Vec::new()),
         ControllerKind::SuperTwisting => (v.with(kind, c.super_twisting), Vec::new()),
+        ControllerKind::Fosm => {
+            let table = kind.section();
+            c.fosm.validate(scn.dt).map_err(|e| param_error(table, e))?;
+            (v.with(kind, c.fosm), Vec::new())
+        }
+        ControllerKind::ApproxLin => {
+            let p = c.approx_lin;
+            let table = match p.gains {
+                ApproxLinGains::Scheduled { .. } => "approx_lin.gains.scheduled",
+                ApproxLinGains::Constant { .. } => "approx_lin.gains.constant",
+            };
+            p.validate().map_err(|e| param_error(table, e))?;
+            let (_, _, omega_max) = checked.ref_bounds();
+            p.validate_for_reference(omega_max).map_err(|e| {
+                let rule = format!("{}; here max |omega_d| = {omega_max:.4} rad/s", e.rule);
+                Error::config(format!("controllers.{table}.{}", e.field), rule)
+            })?;
+            (v.with(kind, p), Vec::new())
+        }
     })
+}
+
+/// A core parameter error as a scenario error naming `controllers.<table>.<field>` and the rule.
+pub(crate) fn param_error(table: &str, e: InvalidParam) -> Error {
+    Error::config(format!("controllers.{table}.{}", e.field), e.rule)
 }
 
 impl Reporting for DnnIsm {
@@ -218,6 +251,8 @@ impl Reporting for DnnIsm {
 impl Reporting for Maghenem {}
 impl Reporting for Kanayama {}
 impl Reporting for SuperTwisting {}
+impl Reporting for Fosm {}
+impl Reporting for ApproxLin {}
 
 #[cfg(test)]
 mod tests {
@@ -240,6 +275,8 @@ mod tests {
             ("dnn_ism", ControllerKind::DnnIsm),
             ("kanayma", ControllerKind::Kanayama),
             ("dnn-ism-BL", ControllerKind::DnnIsmBl),
+            ("approxlin", ControllerKind::ApproxLin),
+            ("approx_lin", ControllerKind::ApproxLin),
         ] {
             assert_eq!(suggestion(typo), Some(want), "{typo}");
             let msg = unknown_controller(typo).to_string();

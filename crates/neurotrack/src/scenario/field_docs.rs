@@ -163,6 +163,53 @@ pub const FIELD_DOCS: &[(&str, &str)] = &[
         "weight k3 of the lateral error in s2; > 0",
     ),
     (
+        "controllers.fosm",
+        "first-order sliding mode (extension): v = v_d cos(e1) + k1 sat(e2), omega = omega_d + k2 sat(e1 + arcsin(eps sat(e3))), sat(z) = z/(|z| + beta)",
+    ),
+    (
+        "controllers.fosm.k1",
+        "gain k1 of the longitudinal channel, m/s; > 0 and (k1 / beta) * dt < 2",
+    ),
+    (
+        "controllers.fosm.k2",
+        "gain k2 of the heading channel, rad/s; > 0 and (k2 / beta) * dt < 2",
+    ),
+    ("controllers.fosm.beta", "width beta of sat(z); > 0"),
+    (
+        "controllers.fosm.eps",
+        "weight eps of e3 inside the arcsine; in (0, 1)",
+    ),
+    (
+        "controllers.approx_lin",
+        "approximate linearisation (extension): v = v_d cos(e1) + k_x e2, omega = omega_d + k_y e3 + k_theta e1",
+    ),
+    (
+        "controllers.approx_lin.gains",
+        "the gains: a table `scheduled` (zeta, a) or `constant` (kx, ky, ktheta)",
+    ),
+    (
+        "controllers.approx_lin.gains.scheduled",
+        "k_x = k_theta = 2 zeta a, k_y = (a^2 - omega_d^2) / v_d at every sample",
+    ),
+    (
+        "controllers.approx_lin.gains.scheduled.zeta",
+        "damping zeta of the complex poles; in (0, 1)",
+    ),
+    (
+        "controllers.approx_lin.gains.scheduled.a",
+        "natural frequency a, rad/s; > max |omega_d| of the reference (so that k_y > 0)",
+    ),
+    ("controllers.approx_lin.gains.constant", "constant gains"),
+    ("controllers.approx_lin.gains.constant.kx", "gain k_x, 1/s; > 0"),
+    (
+        "controllers.approx_lin.gains.constant.ky",
+        "gain k_y, 1/(m s); > 0",
+    ),
+    (
+        "controllers.approx_lin.gains.constant.ktheta",
+        "gain k_theta, 1/s; > 0",
+    ),
+    (
         "controllers.dnn_ism",
         "the DNN + ISM controller (and its variants ism, dnn-ism-bl)",
     ),

@@ -1,9 +1,9 @@
 //! The schema of a scenario file: every table but the DNN + ISM section.
 
 use crate::controllers::dnn_ism::DnnIsmCfg;
-use crate::controllers::ControllerKind;
-use crate::error::{Error, Result};
-use neurotrack_core::controllers::{Kanayama, Maghenem, SuperTwisting};
+use crate::controllers::{param_error, ControllerKind};
+use crate::error::Result;
+use neurotrack_core::controllers::{ApproxLin, Fosm, Kanayama, Maghenem, SuperTwisting};
 use neurotrack_core::param::InvalidParam;
 use serde::{Deserialize, Serialize};
 
@@ -277,6 +277,12 @@ pub struct ControllersCfg {
     /// Super-twisting.
     #[serde(default)]
     pub super_twisting: SuperTwisting,
+    /// First-order sliding mode (validated when built: its rule depends on `dt`).
+    #[serde(default)]
+    pub fosm: Fosm,
+    /// Approximate linearisation (validated when built: its rule depends on the reference).
+    #[serde(default)]
+    pub approx_lin: ApproxLin,
 }
 
 impl Default for ControllersCfg {
@@ -286,6 +292,8 @@ impl Default for ControllersCfg {
             dnn_ism: DnnIsmCfg::default(),
             kanayama: Kanayama::default(),
             super_twisting: SuperTwisting::default(),
+            fosm: Fosm::default(),
+            approx_lin: ApproxLin::default(),
         }
     }
 }
@@ -300,20 +308,18 @@ impl ControllersCfg {
             ControllerKind::C30 => self.c30 = Maghenem::paper(),
             ControllerKind::Kanayama => self.kanayama = Default::default(),
             ControllerKind::SuperTwisting => self.super_twisting = Default::default(),
+            ControllerKind::Fosm => self.fosm = Default::default(),
+            ControllerKind::ApproxLin => self.approx_lin = Default::default(),
         }
     }
 
-    /// Validate the parameters of the controllers that carry a core `validate()`; the error
-    /// names `controllers.<section>.<field>`. (The DNN + ISM section is validated when it is
-    /// built.)
+    /// Validate the parameters of the controllers that carry a core `validate()` depending on
+    /// nothing else; the error names `controllers.<section>.<field>`. (The DNN + ISM, `fosm` and
+    /// `approx-lin` sections are validated when they are built: their rules depend on the
+    /// scenario's `dt` and reference.)
     pub fn validate(&self) -> Result<()> {
         let named = |kind: ControllerKind, r: std::result::Result<(), InvalidParam>| {
-            r.map_err(|e| {
-                Error::config(
-                    format!("controllers.{}.{}", kind.section(), e.field),
-                    e.rule,
-                )
-            })
+            r.map_err(|e| param_error(kind.section(), e))
         };
         named(ControllerKind::C30, self.c30.validate())?;
         named(ControllerKind::Kanayama, self.kanayama.validate())?;
