@@ -18,11 +18,13 @@ use neurotrack::{ControllerKind, RunStatus, Scenario};
 use neurotrack_core::prelude::*;
 
 /// The controllers benchmarked here.
-const CONTROLLERS: [ControllerKind; 4] = [
+const CONTROLLERS: [ControllerKind; 6] = [
     ControllerKind::DnnIsm,
     ControllerKind::C30,
     ControllerKind::Kanayama,
     ControllerKind::SuperTwisting,
+    ControllerKind::Fosm,
+    ControllerKind::ApproxLin,
 ];
 
 /// Time `iters` steps of one controller on the paper scenario, restarting from `t = 0` every

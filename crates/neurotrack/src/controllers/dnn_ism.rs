@@ -435,7 +435,11 @@ impl Scenario {
         };
         let (w1, w2) = initial_weights(d);
         let k = Matrix2x3::from_fn(|i, j| c.k[i][j]);
-        let mut ctl = DnnIsm::new(id, k, self.rho(checked), opts, w1, w2);
+        let mut ctl = DnnIsm::builder(id, self.rho(checked))
+            .gain(k)
+            .options(opts)
+            .initial_weights(w1, w2)
+            .build();
         ctl.e_hat_0 = self.e_hat0();
         Ok((ctl, warnings))
     }
