@@ -123,23 +123,15 @@ fn compare_runs_both_and_writes_them_into_metrics_json() {
 #[test]
 fn sweep_runs_both_and_a_bad_sample_is_invalid_for_that_controller_only() {
     // A sweep path edits the base scenario's TOML: the tables it edits must be in the file
-    // (as for every controller table, the tables have no per-field defaults).
+    // (as for every controller table, the tables have no per-field defaults), as they are in
+    // the written TOML of a scenario.
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(
-        dir.path().join("base.toml"),
-        r#"
-base = "paper"
-[controllers.fosm]
-k1 = 50.0
-k2 = 50.0
-beta = 0.07
-eps = 0.55
-[controllers.approx_lin.gains.scheduled]
-zeta = 0.7
-a = 4.0
-"#,
-    )
-    .unwrap();
+    let base = Scenario::preset("paper").unwrap().to_toml();
+    assert!(
+        base.contains("[controllers.approx_lin.gains.scheduled]"),
+        "{base}"
+    );
+    std::fs::write(dir.path().join("base.toml"), base).unwrap();
     let spec = SweepSpec::from_toml_str(
         r#"
 name = "baselines"
@@ -229,29 +221,31 @@ ktheta = 10.0
 #[test]
 fn bad_parameters_are_refused_naming_the_field_and_the_rule() {
     let fosm = |body: &str| paper_with(&format!("[controllers.fosm]\n{body}"));
-    let (field, rule) = refused(
-        &fosm("k1 = 50.0\nk2 = 50.0\nbeta = 0.07\neps = 1.0"),
-        ControllerKind::Fosm,
-    );
-    assert_eq!(field, "controllers.fosm.eps");
-    assert!(rule.contains("(0, 1)"), "{rule}");
-    let (field, _) = refused(
-        &fosm("k1 = 50.0\nk2 = 50.0\nbeta = 0.07\neps = 0.0"),
-        ControllerKind::Fosm,
-    );
-    assert_eq!(field, "controllers.fosm.eps");
     // (k / beta) * dt: 50 / 0.07 * 0.003 = 2.14 >= 2 for both gains; k1 is named first.
     let mut slow = Scenario::preset("paper").unwrap();
     slow.dt = 0.003;
-    let (field, rule) = refused(&slow, ControllerKind::Fosm);
-    assert_eq!(field, "controllers.fosm.k1");
-    assert!(rule.contains("(k1 / beta) * dt must be < 2"), "{rule}");
-    let (field, rule) = refused(
-        &fosm("k1 = 1.0\nk2 = 150.0\nbeta = 0.07\neps = 0.5"),
-        ControllerKind::Fosm,
-    );
-    assert_eq!(field, "controllers.fosm.k2");
-    assert!(rule.contains("(k2 / beta) * dt must be < 2"), "{rule}");
+    for (scn, field, rule) in [
+        (
+            fosm("k1 = 50.0\nk2 = 50.0\nbeta = 0.07\neps = 1.0"),
+            "eps",
+            "(0, 1)",
+        ),
+        (
+            fosm("k1 = 50.0\nk2 = 50.0\nbeta = 0.07\neps = 0.0"),
+            "eps",
+            "(0, 1)",
+        ),
+        (slow, "k1", "(k1 / beta) * dt must be < 2"),
+        (
+            fosm("k1 = 1.0\nk2 = 150.0\nbeta = 0.07\neps = 0.5"),
+            "k2",
+            "(k2 / beta) * dt must be < 2",
+        ),
+    ] {
+        let (f, r) = refused(&scn, ControllerKind::Fosm);
+        assert_eq!(f, format!("controllers.fosm.{field}"));
+        assert!(r.contains(rule), "{r}");
+    }
     // The same FOSM at dt = 1 ms runs: the rule is on dt, not on the gains alone.
     assert!(run(&paper_with(""), ControllerKind::Fosm).is_ok());
 
