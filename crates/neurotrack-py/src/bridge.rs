@@ -7,7 +7,8 @@
 //! 1. a dotted-path setter on a scenario ([`set_paths`]), built on the sweep's `set_path`;
 //! 2. a control loop over a controller chosen at run time ([`control_loop`]): the library's
 //!    `controllers::build` visitor does not require `Send`, which a Python object needs, so the
-//!    control loop matches on [`ControllerKind`] itself (new kinds get a clear error until added).
+//!    control loop validates through `build` (a visitor that builds nothing) and then matches on
+//!    [`ControllerKind`] itself, exhaustively (a new kind does not compile until it has an arm).
 
 use neurotrack::controllers::{Reporting, WithController};
 use neurotrack::design::{GainSource, ScenarioDesign};
@@ -18,7 +19,7 @@ use neurotrack::sweep::{SweepOptions, SweepOutcome, SweepSpec};
 use neurotrack::{ControllerKind, Error, Progress};
 use neurotrack_core::control_loop::{ControlLoop, LoopConfig, LoopError};
 use neurotrack_core::controllers::{
-    Controller, Diagnostics, DnnIsm, Kanayama, Maghenem, SuperTwisting,
+    ApproxLin, Controller, Diagnostics, DnnIsm, Fosm, Kanayama, Maghenem, SuperTwisting,
 };
 use neurotrack_core::plant::{Input, Pose};
 use neurotrack_core::reference::{sample, Path as _, RefSample};
@@ -72,16 +73,28 @@ pub fn to_toml(scn: &Scenario) -> String {
 /// controller, checked by building it with the library's `controllers::build` (so a controller
 /// added to the library is validated here without a change).
 pub fn check(scn: &Scenario) -> Result<Checked, Error> {
-    /// A visitor that only lets the controller be built (its parameters validated).
-    struct Validate;
-    impl WithController for Validate {
-        type Output = ();
-        fn with<C: Controller + Reporting + Clone>(self, _: ControllerKind, _: C) {}
-    }
     neurotrack::runner::check_steps(scn)?;
     let checked = scn.check()?;
-    neurotrack::controllers::build(scn.controller, scn, &checked, Validate)?;
+    validate(scn.controller, scn, &checked)?;
     Ok(checked)
+}
+
+/// A visitor that only lets the controller be built (its parameters validated).
+struct Validate;
+
+impl WithController for Validate {
+    type Output = ();
+    fn with<C: Controller + Reporting + Clone>(self, _: ControllerKind, _: C) {}
+}
+
+/// The rules of controller `kind` in `scn` as the library's `controllers::build` applies them
+/// before a run (the same fields and rules as the CLI); returns the validation warnings.
+fn validate(
+    kind: ControllerKind,
+    scn: &Scenario,
+    checked: &Checked,
+) -> Result<Vec<neurotrack::Warning>, Error> {
+    neurotrack::controllers::build(kind, scn, checked, Validate).map(|((), w)| w)
 }
 
 /// LIBRARY GAP 1: set fields by dotted path (numeric components index arrays), then parse and
@@ -300,6 +313,10 @@ pub enum AnyLoop {
     Kanayama(ControlLoop<Kanayama>),
     /// Super-twisting.
     SuperTwisting(ControlLoop<SuperTwisting>),
+    /// First-order sliding mode (FOSM).
+    Fosm(ControlLoop<Fosm>),
+    /// Approximate linearisation.
+    ApproxLin(ControlLoop<ApproxLin>),
 }
 
 macro_rules! each_loop {
@@ -309,6 +326,8 @@ macro_rules! each_loop {
             AnyLoop::C30($l) => $e,
             AnyLoop::Kanayama($l) => $e,
             AnyLoop::SuperTwisting($l) => $e,
+            AnyLoop::Fosm($l) => $e,
+            AnyLoop::ApproxLin($l) => $e,
         }
     };
 }
@@ -317,10 +336,14 @@ macro_rules! each_loop {
 pub use neurotrack_core::control_loop::MeasurementHold;
 
 /// LIBRARY GAP 2: a control loop for the named controller (default: the scenario's) of a
-/// validated scenario, with the validation warnings of the controller's build.
+/// validated scenario, run every `dt` seconds, with the validation warnings of the controller's
+/// build. The controller is validated first by the library's `controllers::build`, as `run`
+/// does (the same fields and rules), with the loop's period `dt` in place of the scenario's
+/// (FOSM's `(k / beta) dt < 2` is a rule on the control period).
 pub fn control_loop(
     scn: &Scenario,
     controller: Option<&str>,
+    dt: f64,
     cfg: LoopConfig,
 ) -> Result<(AnyLoop, ControllerKind, Vec<String>), Error> {
     let kind = match controller {
@@ -328,6 +351,11 @@ pub fn control_loop(
         None => scn.controller,
     };
     let checked = scn.check()?;
+    let at_dt = Scenario { dt, ..scn.clone() };
+    let warnings = validate(kind, &at_dt, &checked)?
+        .iter()
+        .map(neurotrack::Warning::full)
+        .collect();
     let bad = |e: LoopError| {
         Error::config(
             "control_loop",
@@ -345,24 +373,18 @@ pub fn control_loop(
         ControlLoop::new(c, cfg).map_err(bad)
     }
     let c = &scn.controllers;
-    let mut warnings = Vec::new();
-    // The same parameters as `neurotrack::controllers::build` gives the simulator.
-    #[allow(unreachable_patterns)]
+    // The same parameters as `neurotrack::controllers::build` gives the simulator; exhaustive,
+    // so a kind added to the library does not compile without its arm here.
     let lp = match kind {
         ControllerKind::DnnIsm | ControllerKind::DnnIsmBl | ControllerKind::Ism => {
-            let (ctl, w) = scn.dnn_ism(kind, &checked)?;
-            warnings = w.iter().map(neurotrack::Warning::full).collect();
+            let (ctl, _) = scn.dnn_ism(kind, &checked)?;
             AnyLoop::DnnIsm(Box::new(make(ctl, cfg, bad)?))
         }
         ControllerKind::C30 => AnyLoop::C30(make(c.c30, cfg, bad)?),
         ControllerKind::Kanayama => AnyLoop::Kanayama(make(c.kanayama, cfg, bad)?),
         ControllerKind::SuperTwisting => AnyLoop::SuperTwisting(make(c.super_twisting, cfg, bad)?),
-        other => {
-            return Err(Error::config(
-                "controller",
-                format!("`{other}` has no Python control loop yet"),
-            ))
-        }
+        ControllerKind::Fosm => AnyLoop::Fosm(make(c.fosm, cfg, bad)?),
+        ControllerKind::ApproxLin => AnyLoop::ApproxLin(make(c.approx_lin, cfg, bad)?),
     };
     Ok((lp, kind, warnings))
 }

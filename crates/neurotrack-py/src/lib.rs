@@ -619,7 +619,8 @@ impl PyControlLoop {
         hold: &str,
     ) -> PyResult<Self> {
         let scn = &scenario.inner;
-        let mut cfg: LoopConfig = bridge::loop_config(scn, dt.unwrap_or(scn.dt));
+        let dt = dt.unwrap_or(scn.dt);
+        let mut cfg: LoopConfig = bridge::loop_config(scn, dt);
         if let Some(m) = max_dt {
             cfg.max_dt = m;
         }
@@ -639,8 +640,8 @@ impl PyControlLoop {
                 ))
             }
         };
-        let (inner, kind, warnings) =
-            bridge::control_loop(scn, controller.as_deref(), cfg).map_err(|e| lib_err(py, e))?;
+        let (inner, kind, warnings) = bridge::control_loop(scn, controller.as_deref(), dt, cfg)
+            .map_err(|e| lib_err(py, e))?;
         let controller = kind.as_str().to_string();
         Ok(Self {
             inner,

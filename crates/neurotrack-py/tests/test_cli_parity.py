@@ -16,6 +16,8 @@ def test_every_cli_controller_is_listed(cli):
     out = run_cli(cli, "presets").stdout
     listed = [line.split()[0] for line in out.split("controllers:")[1].strip().splitlines()]
     assert listed == CONTROLLERS
+    # The extensions are among them, so the parity tests below run them too.
+    assert {"fosm", "approx-lin"} <= set(CONTROLLERS)
     assert nt.presets()[0] == "paper"
     for name in nt.presets():
         assert f"  {name} " in out

@@ -28,13 +28,28 @@ class Measured:
         return t, (s["x"][k], s["y"][k], s["theta"][k]), self.scn.reference(t, s["theta_d"][k])
 
 
-def test_stateless_controller_gives_the_simulators_commands():
-    # The contract: with a fixed rate, (30) gives exactly the simulator's commands on the same
-    # measurements. The simulator's measurements and its theta_d are in the run's series.
+CONTROLLERS = list(nt.controllers())
+STATELESS = ["c30", "kanayama", "fosm", "approx-lin"]
+
+
+def test_every_controller_has_a_control_loop():
     scn = nt.Scenario.preset("paper")
-    run = nt.run(scn, controller="c30", duration=2)
+    assert set(STATELESS) <= set(CONTROLLERS)
+    for name in CONTROLLERS:
+        lp = nt.ControlLoop(scn, controller=name)
+        assert lp.controller == name
+        assert lp.last_time is None
+
+
+@pytest.mark.parametrize("controller", STATELESS)
+def test_stateless_controller_gives_the_simulators_commands(controller):
+    # The contract: with a fixed rate, a controller without states gives exactly the simulator's
+    # commands on the same measurements. The simulator's measurements and its theta_d are in the
+    # run's series.
+    scn = nt.Scenario.preset("paper")
+    run = nt.run(scn, controller=controller, duration=2)
     s = run.series
-    lp = nt.ControlLoop(scn, controller="c30")
+    lp = nt.ControlLoop(scn, controller=controller)
     for k in range(len(s["t"]) - 1):
         t = s["t"][k]
         r = scn.reference(t, s["theta_d"][k])
@@ -75,6 +90,46 @@ def test_refused_updates_leave_the_state_unchanged():
     # After the refusals the loop goes on exactly as one that never saw them.
     for k in range(50, 150):
         assert a.update(*m(k)) == b.update(*m(k)), k
+
+
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_every_controller_refuses_bad_updates_without_changing_state(controller):
+    # The contract's refusals that do not depend on the controller, for each of them (the
+    # DNN + ISM's own barrier refusal is above).
+    scn = nt.Scenario.preset("paper")
+    m = Measured(scn, controller, 0.1)
+    a = nt.ControlLoop(scn, controller=controller)
+    b = nt.ControlLoop(scn, controller=controller)
+    for k in range(30):
+        assert a.update(*m(k)) == b.update(*m(k))
+    t0, u0 = a.last_time, a.last_input
+    _, pose, r = m(29)
+    bad = [
+        ((t0, pose, r), "non_monotonic"),
+        ((math.nan, pose, r), "non_monotonic"),
+        ((t0 + 5 * DT + 1e-9, pose, r), "step_too_large"),
+        ((t0 + DT, (math.nan, 0.0, 1.5), r), "non_finite"),
+        ((t0 + DT, pose, (r[0], r[1], r[2], r[3], math.inf)), "non_finite"),
+    ]
+    for args, kind in bad:
+        with pytest.raises(nt.LoopError) as e:
+            a.update(*args)
+        assert e.value.kind == kind, (args, e.value)
+        assert (a.last_time, a.last_input) == (t0, u0)
+    for k in range(30, 90):
+        assert a.update(*m(k)) == b.update(*m(k)), k
+
+
+def test_fosm_period_rule_is_checked_at_the_loops_period():
+    # (k / beta) dt < 2 is a rule on the control period: the paper's FOSM gains (50 / 0.07) are
+    # stable at the scenario's 1 ms but not at 10 ms, where the loop is refused with the field.
+    scn = nt.Scenario.preset("paper")
+    assert scn.dt == DT
+    nt.ControlLoop(scn, controller="fosm", dt=2.0 * DT)
+    with pytest.raises(nt.ConfigError) as e:
+        nt.ControlLoop(scn, controller="fosm", dt=10 * DT)
+    assert e.value.field == "controllers.fosm.k1"
+    assert "dt must be < 2" in e.value.rule
 
 
 def test_bad_argument_shapes_and_config():

@@ -101,6 +101,57 @@ def test_field_errors_are_the_cli_errors(cli, tmp_path, case):
         assert e_text.value.field is None
 
 
+@pytest.mark.parametrize("controller", ["fosm", "approx-lin"])
+def test_extension_controller_errors_are_the_cli_errors(cli, tmp_path, controller):
+    # A scenario whose own controller is an extension is validated like the CLI's `run`; and
+    # `run --controller` / ControlLoop validate the chosen one the same way.
+    if controller == "fosm":  # 0 < eps < 1
+        edit, extra = ("controllers.fosm.eps", 1.0), ""
+        want = ("controllers.fosm.eps", "must be in (0, 1) (the arcsine of eps sat(e3))")
+    else:  # the schedule's a > max |omega_d| of the scenario's reference
+        edit, extra = ("controllers.approx_lin.gains.scheduled.a", 1.0), "zeta = 0.7\n"
+        want = (
+            "controllers.approx_lin.gains.scheduled.a",
+            "must be > max |omega_d| of the reference (so that k_y > 0); "
+            "here max |omega_d| = 1.2211 rad/s",
+        )
+    own = tmp_path / "own.toml"
+    own.write_text(f'controller = "{controller}"\n' + overlay(*edit, extra))
+    msg_own = cli_error(cli, "run", "--config", str(own), "--out", str(tmp_path / "o1"))
+    other = tmp_path / "other.toml"
+    other.write_text(overlay(*edit, extra))
+    msg_other = cli_error(
+        cli, "run", "--config", str(other), "--controller", controller, "--out", str(tmp_path / "o2")
+    )
+    assert msg_own == msg_other
+    m = CONFIG.match(msg_own)
+    assert m, msg_own
+    assert (m["field"], m["rule"]) == want
+
+    scn = nt.Scenario.preset("paper")
+    before = scn.to_toml()
+    errors = []
+    with pytest.raises(nt.ConfigError) as e:
+        nt.Scenario.from_file(own).check()
+    errors.append(e.value)
+    with pytest.raises(nt.ConfigError) as e:
+        scn.update({"controller": controller, edit[0]: edit[1]})
+    errors.append(e.value)
+    assert scn.to_toml() == before
+    # The scenario's own controller is still valid: the edit is accepted, and refused where the
+    # extension is chosen.
+    scn.set(*edit)
+    with pytest.raises(nt.ConfigError) as e:
+        nt.run(scn, controller=controller)
+    errors.append(e.value)
+    with pytest.raises(nt.ConfigError) as e:
+        nt.ControlLoop(scn, controller=controller)
+    errors.append(e.value)
+    for err in errors:
+        assert (err.field, err.rule) == (m["field"], m["rule"]), (err.field, err.rule, msg_own)
+        assert "error: " + str(err) == msg_own
+
+
 def test_file_errors(cli, tmp_path):
     scn = tmp_path / "s.toml"
     scn.write_text(overlay("dt", 0.0))
