@@ -579,7 +579,9 @@ fn paper(
 /// defaults to the scenario's; max_dt = 5 dt, RK4 sub-steps of at most dt, the scenario's
 /// saturation). Contract: `t` strictly increasing; each update integrates the controller's states
 /// over [t_prev, t] holding the previous command, then samples it on the new measurement; a
-/// refused update raises LoopError and leaves the state unchanged.
+/// refused update raises LoopError and leaves the state unchanged. Any controller of
+/// `controllers()`; its parameters are validated as `run` validates them (ConfigError with the
+/// CLI's field and rule), the rules on the period (FOSM's) at the loop's dt.
 #[pyclass(name = "ControlLoop", module = "neurotrack._native")]
 struct PyControlLoop {
     inner: AnyLoop,

@@ -106,7 +106,7 @@ def test_extension_controller_errors_are_the_cli_errors(cli, tmp_path, controlle
     # A scenario whose own controller is an extension is validated like the CLI's `run`; and
     # `run --controller` / ControlLoop validate the chosen one the same way.
     if controller == "fosm":  # 0 < eps < 1
-        edit, extra = ("controllers.fosm.eps", 1.0), ""
+        edit, extra = ("controllers.fosm.eps", 1.0), "k1 = 50.0\nk2 = 50.0\nbeta = 0.07\n"
         want = ("controllers.fosm.eps", "must be in (0, 1) (the arcsine of eps sat(e3))")
     else:  # the schedule's a > max |omega_d| of the scenario's reference
         edit, extra = ("controllers.approx_lin.gains.scheduled.a", 1.0), "zeta = 0.7\n"

@@ -173,6 +173,8 @@ class ControlLoop:
     The contract of the Rust ``ControlLoop``: ``t`` strictly increasing, the held command is
     integrated over ``[t_prev, t]`` (RK4 sub-steps no longer than ``max_substep``), intervals up
     to ``max_dt`` accepted; a refused update raises LoopError and leaves the state unchanged.
+    Any controller of ``controllers()``; its parameters are validated as ``run`` validates them
+    (ConfigError with the CLI's field and rule), the rules on the period at the loop's ``dt``.
     """
 
     def __init__(
