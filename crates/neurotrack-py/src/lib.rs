@@ -579,7 +579,9 @@ fn paper(
 /// defaults to the scenario's; max_dt = 5 dt, RK4 sub-steps of at most dt, the scenario's
 /// saturation). Contract: `t` strictly increasing; each update integrates the controller's states
 /// over [t_prev, t] holding the previous command, then samples it on the new measurement; a
-/// refused update raises LoopError and leaves the state unchanged.
+/// refused update raises LoopError and leaves the state unchanged. Any controller of
+/// `controllers()`; its parameters are validated as `run` validates them (ConfigError with the
+/// CLI's field and rule), the rules on the period (FOSM's) at the loop's dt.
 #[pyclass(name = "ControlLoop", module = "neurotrack._native")]
 struct PyControlLoop {
     inner: AnyLoop,
@@ -619,7 +621,8 @@ impl PyControlLoop {
         hold: &str,
     ) -> PyResult<Self> {
         let scn = &scenario.inner;
-        let mut cfg: LoopConfig = bridge::loop_config(scn, dt.unwrap_or(scn.dt));
+        let dt = dt.unwrap_or(scn.dt);
+        let mut cfg: LoopConfig = bridge::loop_config(scn, dt);
         if let Some(m) = max_dt {
             cfg.max_dt = m;
         }
@@ -639,8 +642,8 @@ impl PyControlLoop {
                 ))
             }
         };
-        let (inner, kind, warnings) =
-            bridge::control_loop(scn, controller.as_deref(), cfg).map_err(|e| lib_err(py, e))?;
+        let (inner, kind, warnings) = bridge::control_loop(scn, controller.as_deref(), dt, cfg)
+            .map_err(|e| lib_err(py, e))?;
         let controller = kind.as_str().to_string();
         Ok(Self {
             inner,
