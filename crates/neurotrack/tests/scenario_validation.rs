@@ -211,7 +211,7 @@ fn non_hurwitz_a0() {
         "[controllers.dnn_ism.dnn]\na0 = [[0.5, 0.0, 0.0], [0.0, -10.0, 0.0], [0.0, 0.0, -10.0]]",
     ));
     assert_eq!(f, "controllers.dnn_ism.dnn.a0");
-    assert!(r.contains("Hurwitz") && r.contains("0.5"), "{r}");
+    assert!(r.contains("Hurwitz") && r.contains("5.0000e-1"), "{r}");
     // Eigenvalues +-i (zero real part) are not Hurwitz either.
     let (f, _) = config(reject(
         "[controllers.dnn_ism.dnn]\na0 = [[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]",

@@ -50,7 +50,8 @@ fn check_row(row: &Row) -> std::io::Result<()> {
         row.w2_norm,
     ];
     for (k, v) in values.iter().enumerate() {
-        if !v.is_finite() && !(k >= NAN_ALLOWED_FROM && v.is_nan()) {
+        let documented_nan = k >= NAN_ALLOWED_FROM && v.is_nan();
+        if !v.is_finite() && !documented_nan {
             return Err(std::io::Error::other(format!(
                 "refusing to write the non-finite value {v} in column `{}` at t = {}",
                 CSV_HEADER[k], row.t
