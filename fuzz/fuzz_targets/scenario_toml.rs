@@ -5,8 +5,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use neurotrack::runner::{run_checked, RunOptions};
-use neurotrack::scenario::CONTROLLERS;
-use neurotrack::Scenario;
+use neurotrack::{ControllerKind, NoProgress, RunStatus, Scenario};
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {
@@ -15,20 +14,25 @@ fuzz_target!(|data: &[u8]| {
     let Ok(mut scn) = Scenario::from_toml_str(text, "fuzz") else {
         return;
     };
-    // Keep every run cheap: at most 0.05 s of simulated time, at least 1 ms per step (<= 51 steps).
-    scn.duration = scn.duration.min(0.05);
+    // Keep every run cheap: at least 1 ms per step and at most ~0.05 s of simulated time (<= 50
+    // steps), with a whole number of steps (`check()` refuses a `dt` that does not divide the
+    // duration, which would otherwise reject most mutated inputs before the run).
     scn.dt = scn.dt.max(1e-3);
+    scn.duration = (scn.duration.min(0.05) / scn.dt).round().max(1.0) * scn.dt;
     let Ok(checked) = scn.check() else {
         return;
     };
     let opts = RunOptions {
         keep_series: false,
-        progress: false,
+        progress: &NoProgress,
     };
-    for (name, _) in CONTROLLERS {
+    for name in ControllerKind::ALL {
         if let Ok(run) = run_checked(&scn, &checked, name, opts) {
             assert!(
-                matches!(run.status.as_str(), "ok" | "barrier_violated" | "diverged"),
+                matches!(
+                    run.status,
+                    RunStatus::Ok | RunStatus::BarrierViolated | RunStatus::Diverged
+                ),
                 "controller {name}: unexpected status {:?}",
                 run.status
             );
