@@ -12,16 +12,12 @@
 # 4. Both builds' designs agree: ||dP||/||P|| and ||dK||/||K|| <= 1e-6, both certified.
 # The default binary is rebuilt at the end, so that later steps see the default build.
 #
-# Run so far (2026-12-16, load average 15-19 on 2 cores from other builds; 45 min wall, 13 min
-# CPU): part 1 passes (the release binary and 45 test binaries; `cargo test --workspace --release
-# --no-run` rebuilt the test targets for 30 min at that load), and part 3's tests pass against
-# OpenBLAS (8 test binaries of neurotrack-lapack and neurotrack-design, 0 failed; the
-# "** On entry to D... illegal value" lines are OpenBLAS's xerbla answering the invalid-argument
-# tests). `-p neurotrack-lapack -p neurotrack-design` resolves the dependencies' features
-# differently from the workspace build, so criterion, proptest and nalgebra's dependencies
-# compile again in part 3. The OpenBLAS CLI build, its negative control and part 4 (the
-# comparison) have not yet run: that run stopped with a syntax error because this header was
-# edited while bash was reading the script.
+# Run end to end on 2026-12-16 (session 3) in a clean clone whose target dir held the default
+# build (libopenblas-dev already installed): passed in 2 min 41 s wall, load average ~1. Parts 1-4
+# all ran: the default binary and its test binaries link no BLAS/LAPACK/Fortran, the OpenBLAS
+# build links libopenblas.so.0 and check_elf rejects it, and the five presets' designs agree
+# (||dP||/||P|| = 3.3e-16, ||dK||/||K|| <= 6.2e-9, all certified). It is the last step of .ci/run,
+# so the OpenBLAS package it installs cannot affect the other steps.
 # Budget: 5 minutes on 2 cores after the tests step (it recompiles only the four crates that
 # depend on the feature).
 set -euo pipefail
