@@ -548,3 +548,77 @@ fn dnn_ism_state_is_componentwise() {
     bad.id.w2[(1, 0)] = f64::INFINITY;
     assert!(!bad.all_finite());
 }
+
+// The barrier (Gamma = Delta^+ - Delta^T P Delta <= 0 is crossed) includes its boundary: with
+// P = 4 I, Delta^+ = 1 and Delta = (0.5, 0, 0), Delta^T P Delta = 1 exactly in binary.
+#[test]
+fn barrier_at_exactly_the_bound_is_crossed() {
+    let id = DnnParams {
+        p: Matrix3::identity() * 4.0,
+        delta_bar: 1.0,
+        ..DnnParams::paper()
+    };
+    let on = Vector3::new(0.5, 0.0, 0.0);
+    let mut ctl = DnnIsm::builder(id, 1.0).build();
+    match ctl.init(&ctx(0.0, on)) {
+        Err(Fault::BarrierViolated(b)) => assert_eq!((b.value, b.bound), (1.0, 1.0)),
+        other => panic!("init on the boundary: {other:?}"),
+    }
+    let x = ctl.init(&ctx(0.0, Vector3::new(0.1, 0.0, 0.0))).unwrap();
+    assert!(matches!(
+        ctl.sample(&ctx(0.001, on), &x),
+        Err(Fault::BarrierViolated(_))
+    ));
+}
+
+// The monitor counts changes only: repeating a sample adds nothing (XOR, not OR, of the masks).
+#[test]
+fn monitor_does_not_count_a_repeated_sign_pattern() {
+    let id = DnnParams::paper();
+    let base = id.activations(&Vector3::zeros());
+    let dir = Vector3::new(-1.0, -0.5, -0.8).normalize();
+    let far = (1..2000)
+        .map(|k| dir * (k as f64 * 0.005))
+        .find(|e| id.activations(e).negative != base.negative)
+        .expect("a sign change along the ray");
+    let flips = u64::from((base.negative ^ id.activations(&far).negative).count_ones());
+    let off = DnnParams {
+        weights: WeightMode::Off,
+        ..id
+    };
+    let mut ctl = DnnIsm::builder(off, 1.0).build();
+    let x = ctl.init(&ctx(0.0, Vector3::zeros())).unwrap();
+    let path = [
+        Vector3::zeros(),
+        Vector3::zeros(),
+        far,
+        far,
+        far,
+        Vector3::zeros(),
+    ];
+    for (k, e) in path.iter().enumerate() {
+        ctl.sample(&ctx(k as f64 * 1e-3, *e), &x).unwrap();
+    }
+    assert_eq!(ctl.monitor().sign_changes, 2 * flips);
+}
+
+// The diagnostics of a sample report that sample's state: e_hat, the barrier value
+// Delta^T P Delta, the weights' Frobenius norms and the smallest |denominator|.
+#[test]
+fn diagnostics_report_the_sample() {
+    let id = DnnParams::paper();
+    let (w1, w2) = weights();
+    let mut ctl = DnnIsm::builder(id, 1.0).initial_weights(w1, w2).build();
+    let e = Vector3::new(0.02, -0.01, 0.015);
+    let mut x = ctl.init(&ctx(0.0, e)).unwrap();
+    x.id.e_hat = e + Vector3::new(0.01, -0.02, 0.03);
+    ctl.sample(&ctx(0.001, e), &x).unwrap();
+    let d = ctl.diagnostics();
+    assert_eq!(d.e_hat, x.id.e_hat);
+    assert_eq!(d.barrier, id.barrier_value(&x.id.e_hat, &e));
+    assert!((d.barrier - 2800.0 * 14e-4).abs() < 1e-9, "{}", d.barrier);
+    assert_eq!(d.w1_norm, w1.norm());
+    assert_eq!(d.w2_norm, w2.norm());
+    assert_eq!(d.min_abs_den, id.activations(&e).min_abs_den);
+    assert!(d.s_norm.is_finite() && d.s_norm >= 0.0, "{}", d.s_norm);
+}
