@@ -3,11 +3,14 @@
     python crates/neurotrack-py/bench/bench_run.py            # both measurements
     python crates/neurotrack-py/bench/bench_run.py run        # neurotrack.run per controller
     python crates/neurotrack-py/bench/bench_run.py threads    # 1 vs 2 threads
+    python crates/neurotrack-py/bench/bench_run.py count dnn-ism 2   # for callgrind
 
 `run`: the median (and min) of `neurotrack.run(paper, controller)` over 10 repeats with timeit,
 series kept, to compare with criterion's `run/<controller>/series` of
 `cargo bench -p neurotrack --bench steps`. `threads`: 8 paper runs of dnn-ism, one after the
 other and on a ThreadPoolExecutor with 2 workers; the speed-up is the ratio of the wall times.
+`count <controller> <n>`: nothing but `n` runs, for instruction counts under callgrind against
+the Rust example `run_series` (the per-run count is the difference of n = 2 and n = 1).
 """
 
 import statistics
@@ -20,6 +23,11 @@ import neurotrack as nt
 
 scn = nt.Scenario.preset("paper")
 what = sys.argv[1:] or ["run", "threads"]
+
+if what[0] == "count":
+    for _ in range(int(what[2])):
+        nt.run(scn, controller=what[1])
+    sys.exit(0)
 
 if "run" in what:
     for c in ("dnn-ism", "c30"):

@@ -13,7 +13,7 @@
 use neurotrack::controllers::{Reporting, WithController};
 use neurotrack::design::{GainSource, ScenarioDesign};
 use neurotrack::paper::{PaperOptions, PaperOutcome};
-use neurotrack::runner::{Row, RunOptions, RunResult};
+use neurotrack::runner::{Row, RunOptions, RunResult, SeriesSink};
 use neurotrack::scenario::{Checked, Scenario, PRESETS};
 use neurotrack::sweep::{SweepOptions, SweepOutcome, SweepSpec};
 use neurotrack::{ControllerKind, Error, Progress};
@@ -141,12 +141,13 @@ pub struct RunRequest<'a> {
 }
 
 /// `neurotrack run` with the series kept in memory: the same overrides, validation, numbers and
-/// metrics.json as the CLI; fails with [`Error::Cancelled`] when `progress` asks it to.
+/// metrics.json as the CLI, and the series as columns (each empty if `req.keep_series` is false);
+/// fails with [`Error::Cancelled`] when `progress` asks it to.
 pub fn run(
     scn: &Scenario,
     req: RunRequest<'_>,
     progress: &dyn Progress,
-) -> Result<RunResult, Error> {
+) -> Result<(RunResult, Columns), Error> {
     let mut scn = scn.clone();
     match req.design {
         None => {}
@@ -168,11 +169,17 @@ pub fn run(
         Some(name) => controller_kind(&name)?,
         None => scn.controller,
     };
-    let opts = RunOptions {
-        keep_series: req.keep_series,
-        progress,
+    let mut cols = Columns::default();
+    let result = if req.keep_series {
+        neurotrack::runner::run_into(&scn, kind, progress, &mut cols)?
+    } else {
+        let opts = RunOptions {
+            keep_series: false,
+            progress,
+        };
+        neurotrack::run(&scn, kind, opts)?
     };
-    neurotrack::run(&scn, kind, opts)
+    Ok((result, cols))
 }
 
 /// The metrics.json text of a run (byte for byte what `neurotrack run` writes).
@@ -186,11 +193,12 @@ pub fn series_columns() -> &'static [&'static str] {
 }
 
 /// The number of columns of timeseries.csv (and of fields of [`Row`]).
-const N_COLUMNS: usize = 21;
+pub const N_COLUMNS: usize = 21;
+const _: () = assert!(neurotrack::output::CSV_HEADER.len() == N_COLUMNS);
 
 /// Checks at compile time that [`Row`] is laid out as `[f64; N_COLUMNS]` with its fields in the
 /// order of the CSV columns (the names are those of `CSV_HEADER`), so that rows can be read in
-/// place as arrays ([`as_arrays`]).
+/// place as arrays ([`as_array`]).
 macro_rules! row_is_csv_array {
     ($($field:ident),* $(,)?) => {
         const _: () = {
@@ -211,31 +219,30 @@ row_is_csv_array!(
     barrier, s_norm, w1_norm, w2_norm,
 );
 
-/// The rows as arrays of their values in CSV order, without copying.
-fn as_arrays(rows: &[Row]) -> &[[f64; N_COLUMNS]] {
+/// A row's values in CSV order, read in place.
+fn as_array(row: &Row) -> &[f64; N_COLUMNS] {
     // SAFETY: `row_is_csv_array!` checks at compile time that `Row` has the size and alignment
     // of `[f64; N_COLUMNS]` and that its i-th CSV field (all `f64`) is at offset 8 i; every bit
-    // pattern is a valid f64, and the lifetime and length are those of `rows`.
-    unsafe { std::slice::from_raw_parts(rows.as_ptr().cast(), rows.len()) }
+    // pattern is a valid f64, and the lifetime is that of `row`.
+    unsafe { &*std::ptr::from_ref(row).cast() }
 }
 
-/// The series as columns (one contiguous `Vec` per CSV column, in order), moved out of the
-/// result. The rows are transposed in blocks that stay in the cache, one column at a time per
-/// block, with no per-element capacity check: 3.8 ms instead of 8.6 ms when the 21 values of a
-/// row were pushed one by one (perf, 60 001 rows of the paper run, docs/performance.md).
-pub fn take_columns(result: &mut RunResult) -> Vec<Vec<f64>> {
-    debug_assert_eq!(series_columns().len(), N_COLUMNS);
-    let rows = std::mem::take(&mut result.series);
-    let mut cols: Vec<Vec<f64>> = (0..N_COLUMNS)
-        .map(|_| Vec::with_capacity(rows.len()))
-        .collect();
-    // 256 rows are 42 kB: one block stays in L1/L2 while its 21 columns are copied out.
-    for block in as_arrays(&rows).chunks(256) {
-        for (c, col) in cols.iter_mut().enumerate() {
-            col.extend(block.iter().map(|r| r[c]));
+/// The series as it is recorded: one contiguous `Vec` per CSV column, in order, each allocated
+/// once with the run's row count, so that NumPy can own them without a copy or a transposition.
+#[derive(Default)]
+pub struct Columns(pub [Vec<f64>; N_COLUMNS]);
+
+impl SeriesSink for Columns {
+    fn reserve(&mut self, rows: usize) {
+        for col in &mut self.0 {
+            col.reserve_exact(rows);
         }
     }
-    cols
+    fn push(&mut self, row: &Row) {
+        for (col, v) in self.0.iter_mut().zip(as_array(row)) {
+            col.push(*v);
+        }
+    }
 }
 
 /// `neurotrack design --json`: the JSON text, and the failure (as the library's error) if a

@@ -379,12 +379,11 @@ fn run<'py>(
                 Src::File(p) => DesignSource::Gain(GainSource::File(p.clone())),
             }),
         };
-        bridge::run(&scn, req, progress).map(|mut r| {
-            let cols = bridge::take_columns(&mut r);
-            (bridge::metrics_json(&r), cols)
-        })
+        bridge::run(&scn, req, progress).map(|(r, cols)| (bridge::metrics_json(&r), cols))
     })?;
+    // NumPy takes each Vec as it is (no copy): O(columns) work with the GIL held.
     let arrays = cols
+        .0
         .into_iter()
         .map(|c| PyArray1::from_vec(py, c))
         .collect();

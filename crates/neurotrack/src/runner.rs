@@ -340,19 +340,74 @@ pub fn run(scn: &Scenario, controller: ControllerKind, opts: RunOptions) -> Resu
     run_checked(scn, &checked, controller, opts)
 }
 
-struct Simulate<'a> {
-    scn: &'a Scenario,
-    opts: RunOptions<'a>,
+/// Where the rows of a run go as they are recorded, for a caller that stores the series in its
+/// own layout (e.g. one contiguous column per CSV column) instead of [`RunResult::series`].
+pub trait SeriesSink {
+    /// Called once, before the first row, with the number of rows of a run that reaches its
+    /// horizon (a stopped run records fewer).
+    fn reserve(&mut self, rows: usize);
+    /// One recorded row, in time order.
+    fn push(&mut self, row: &Row);
 }
 
-impl WithController for Simulate<'_> {
+/// The library's own layout: one [`Row`] per step, reserved exactly once.
+impl SeriesSink for Vec<Row> {
+    fn reserve(&mut self, rows: usize) {
+        self.reserve_exact(rows);
+    }
+    fn push(&mut self, row: &Row) {
+        Vec::push(self, *row);
+    }
+}
+
+/// [`run`] with the series kept, its rows handed to `sink` instead of [`RunResult::series`]
+/// (which stays empty): the same validation, numbers and metrics.
+pub fn run_into(
+    scn: &Scenario,
+    controller: ControllerKind,
+    progress: &dyn Progress,
+    sink: &mut dyn SeriesSink,
+) -> Result<RunResult> {
+    check_steps(scn)?;
+    let checked = scn.check()?;
+    build_and_simulate(scn, &checked, controller, progress, Some(sink))
+}
+
+/// The controller of `controller` built for `scn`, then the closed loop; the build's warnings are
+/// added to the result.
+fn build_and_simulate(
+    scn: &Scenario,
+    checked: &Checked,
+    controller: ControllerKind,
+    progress: &dyn Progress,
+    sink: Option<&mut dyn SeriesSink>,
+) -> Result<RunResult> {
+    check_steps(scn)?;
+    let sim = Simulate {
+        scn,
+        progress,
+        sink,
+    };
+    let (r, warnings) = crate::controllers::build(controller, scn, checked, sim)?;
+    let mut r = r?;
+    r.warnings.extend(warnings);
+    Ok(r)
+}
+
+struct Simulate<'a, 's> {
+    scn: &'a Scenario,
+    progress: &'a dyn Progress,
+    sink: Option<&'s mut dyn SeriesSink>,
+}
+
+impl WithController for Simulate<'_, '_> {
     type Output = Result<RunResult>;
     fn with<C: Controller + Reporting + Clone>(
         self,
         kind: ControllerKind,
         ctl: C,
     ) -> Result<RunResult> {
-        simulate(self.scn, kind, ctl, self.opts)
+        simulate_into(self.scn, kind, ctl, self.progress, self.sink)
     }
 }
 
@@ -363,11 +418,19 @@ pub fn run_checked(
     controller: ControllerKind,
     opts: RunOptions,
 ) -> Result<RunResult> {
-    check_steps(scn)?;
-    let (r, warnings) =
-        crate::controllers::build(controller, scn, checked, Simulate { scn, opts })?;
-    let mut r = r?;
-    r.warnings.extend(warnings);
+    keeping_rows(opts.keep_series, |sink| {
+        build_and_simulate(scn, checked, controller, opts.progress, sink)
+    })
+}
+
+/// `run(sink)` with a `Vec<Row>` as its sink if `keep`, the rows moved into the result's series.
+fn keeping_rows(
+    keep: bool,
+    run: impl FnOnce(Option<&mut dyn SeriesSink>) -> Result<RunResult>,
+) -> Result<RunResult> {
+    let mut rows = Vec::new();
+    let mut r = run(keep.then_some(&mut rows as &mut dyn SeriesSink))?;
+    r.series = rows;
     Ok(r)
 }
 
@@ -379,6 +442,19 @@ pub fn simulate<C: Controller + Reporting>(
     kind: ControllerKind,
     ctl: C,
     opts: RunOptions,
+) -> Result<RunResult> {
+    keeping_rows(opts.keep_series, |sink| {
+        simulate_into(scn, kind, ctl, opts.progress, sink)
+    })
+}
+
+/// [`simulate`] with the rows, if kept, going to `sink` (one dynamic call per row).
+fn simulate_into<C: Controller + Reporting>(
+    scn: &Scenario,
+    kind: ControllerKind,
+    ctl: C,
+    progress: &dyn Progress,
+    mut sink: Option<&mut dyn SeriesSink>,
 ) -> Result<RunResult> {
     let cfg = scn.sim_config().expect("validated by check()");
     let n_steps = (scn.duration / scn.dt).round() as u64;
@@ -420,12 +496,11 @@ pub fn simulate<C: Controller + Reporting>(
     // bound is set once |e(0)| is known (the first sample cannot exceed it).
     let bbox_step = (t_end / MAX_BBOX_SAMPLES).max(scn.dt);
     let bbox = neurotrack_core::sim::reference_bbox_diagonal(&sim.path, t_end, bbox_step);
-    if opts.keep_series {
-        result.series.reserve_exact(n_steps as usize + 1);
+    if let Some(sink) = sink.as_deref_mut() {
+        sink.reserve(n_steps as usize + 1);
     }
     let mut acc = MetricsAccumulator::new(window_start);
     let mut diag = DiagAccumulator::new();
-    let progress = opts.progress;
     progress.start(n_steps, &format!("{} / {kind}", scn.name));
     let mut fault = None;
     for k in 0..=n_steps {
@@ -441,8 +516,8 @@ pub fn simulate<C: Controller + Reporting>(
         }
         acc.push_error(rec.t, rec.e.norm());
         diag.push(&rec);
-        if opts.keep_series {
-            result.series.push(Row::from_record(&rec));
+        if let Some(sink) = sink.as_deref_mut() {
+            sink.push(&Row::from_record(&rec));
         }
         if k == n_steps {
             break;
