@@ -4,7 +4,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use neurotrack::runner::{run_checked, RunOptions};
+use neurotrack::{run_checked, RunOptions};
 use neurotrack::{ControllerKind, NoProgress, RunStatus, Scenario};
 
 fuzz_target!(|data: &[u8]| {

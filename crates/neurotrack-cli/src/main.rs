@@ -234,7 +234,7 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             let out = out.unwrap_or_else(|| default_run_out(&scn.name, kind, design.as_deref()));
             // Validate first (the step count in O(1), then the scenario), prepare the folder
             // (locked, foreign files refused) before simulating, write the set after.
-            neurotrack::runner::check_steps(&scn)?;
+            neurotrack::check_steps(&scn)?;
             let checked = scn.check()?;
             let dir = neurotrack::output::OutputDir::prepare(
                 &out,
@@ -246,7 +246,7 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
                 keep_series: true,
                 progress: &bar,
             };
-            let result = neurotrack::runner::run_checked(&scn, &checked, kind, opts)?;
+            let result = neurotrack::run_checked(&scn, &checked, kind, opts)?;
             for w in &result.warnings {
                 eprintln!("warning: {w}");
             }
@@ -284,7 +284,7 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             duration,
             force,
         } => {
-            let opts = neurotrack::paper::PaperOptions {
+            let opts = neurotrack::PaperOptions {
                 duration,
                 force,
                 cancel: Some(progress::cancel_token()),
@@ -326,9 +326,9 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
                     .iter()
                     .map(|n| parse_controller(n))
                     .collect::<neurotrack::Result<Vec<_>>>()?,
-                None => neurotrack::compare::default_controllers(),
+                None => neurotrack::default_controllers(),
             };
-            let runs = neurotrack::compare::compare_with(
+            let runs = neurotrack::compare_with(
                 &scn,
                 &kinds,
                 &out,

@@ -1,18 +1,10 @@
 //! The `neurotrack` binary: exit codes, files and the presets listing.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn neurotrack(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_neurotrack"))
-        .args(args)
-        .output()
-        .expect("run the binary")
-}
+mod common;
 
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+use common::{neurotrack, text};
 
 // A short c30 run exits 0 and writes both files: a CSV with 2001 rows (t_0 .. t_2000 at dt = 1e-3)
 // and a JSON whose controller/duration match the arguments.

@@ -1,17 +1,8 @@
 //! The binary's messages: stdout that is what it says it is, and errors that reach the rule.
 
-use std::process::{Command, Output};
+mod common;
 
-fn neurotrack(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_neurotrack"))
-        .args(args)
-        .output()
-        .expect("run the binary")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+use common::{neurotrack, text};
 
 // `design --json` prints one JSON object on stdout and nothing else (notes go to stderr).
 #[test]

@@ -5,7 +5,7 @@
 //! [`ControlLoop`] wraps any [`Controller`] for that use:
 //!
 //! ```
-//! use neurotrack_core::control_loop::{ControlLoop, LoopConfig};
+//! use neurotrack_core::{ControlLoop, LoopConfig};
 //! use neurotrack_core::prelude::*;
 //! use neurotrack_core::reference::sample;
 //!

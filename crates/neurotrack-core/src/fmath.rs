@@ -17,7 +17,7 @@ macro_rules! unary {
     )*};
 }
 
-unary!(sin => sin, cos => cos, exp => exp, sqrt => sqrt, ln => log, tan => tan, asin => asin);
+unary!(sin => sin, cos => cos, exp => exp, sqrt => sqrt, ln => log, asin => asin);
 
 /// `atan2(y, x)` for `f64`, with or without `std`.
 #[inline(always)]

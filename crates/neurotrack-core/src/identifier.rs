@@ -3,7 +3,7 @@
 use crate::ode::OdeState;
 use crate::paper;
 use crate::sigmoid::{ExpCache, Sigmoid1, Sigmoid2};
-use nalgebra::{Matrix2, Matrix3, Matrix3x2, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
 /// Parameters of the identifier (13)-(14).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -199,9 +199,4 @@ pub fn b_pinv_apply(v: &Vector3<f64>) -> Vector2<f64> {
 /// `B_perp (B_perp)^+` for the paper's `B`: the projector on the third coordinate.
 pub fn unmatched_projector() -> Matrix3<f64> {
     Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
-}
-
-/// The paper's `B` (eq. (8)) as used by the identifier.
-pub fn b() -> Matrix3x2<f64> {
-    crate::error::b_matrix()
 }

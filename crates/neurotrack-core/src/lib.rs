@@ -31,28 +31,54 @@
 // `!(x < bound)` is used on purpose: it is true for NaN, which must fail the check too.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod control_loop;
+// The file layout is not the API: the modules are private and the crate root re-exports the
+// types and functions (rapier's curated `pub use` list). Four modules stay public because each
+// is one cohesive group read as a whole: the controllers behind one trait (`controllers`), the
+// error coordinates and their dynamics, eqs. (4)-(8) (`error`), the paper's constants
+// (`paper`) and the reference trajectories with their sampling, eq. (3) (`reference`).
+mod control_loop;
 pub mod controllers;
-pub mod disturbance;
+mod disturbance;
 pub mod error;
-pub mod fmath;
-pub mod identifier;
-pub mod metrics;
-pub mod noise;
-pub mod ode;
+mod fmath;
+mod identifier;
+mod metrics;
+mod noise;
+mod ode;
 pub mod paper;
-pub mod param;
-pub mod plant;
+mod param;
+mod plant;
 pub mod reference;
-pub mod sigmoid;
-pub mod sim;
+mod sigmoid;
+mod sim;
+
+pub use control_loop::{ControlLoop, LoopConfig, LoopError, MeasurementHold};
+pub use disturbance::{
+    AssumptionViolation, Disturbance, PiecewiseNoise, Sine, SlipBursts, MAX_SINES,
+};
+pub use fmath::{sinc, wrap_angle};
+pub use identifier::{
+    b_pinv_apply, unmatched_projector, Activations, BarrierCrossed, DnnParams, DnnState, WeightMode,
+};
+pub use metrics::{Metrics, MetricsAccumulator};
+pub use ode::{rk4_step, rk4_step_staged, OdeState, Stage};
+pub use param::{positive, InvalidParam};
+pub use plant::{unicycle_rate, Input, Pose};
+pub use sigmoid::{
+    CMapping, DenominatorMonitor, ExpCache, Sigmoid1, Sigmoid2, SigmoidEntry, Singularity,
+};
+pub use sim::{
+    divergence_bound, reference_bbox_diagonal, MeasurementNoise, Quantity, SimConfig, SimFault,
+    Simulator, StepRecord, StopReason, BLOW_UP, DIVERGENCE_FACTOR,
+};
 
 /// The most used items.
 pub mod prelude {
     pub use crate::control_loop::{ControlLoop, LoopConfig, LoopError, MeasurementHold};
     pub use crate::controllers::{
         ApproxLin, ApproxLinGains, Context, Controller, Diagnostics, DnnIsm, DnnIsmBuilder,
-        DnnIsmOptions, Fault, Fosm, Kanayama, Maghenem, Reading, SuperTwisting, SwitchLaw,
+        DnnIsmOptions, Fault, Fosm, Kanayama, Maghenem, Reading, StatelessLaw, SuperTwisting,
+        SwitchLaw,
     };
     pub use crate::disturbance::Disturbance;
     pub use crate::identifier::{DnnParams, WeightMode};

@@ -11,12 +11,12 @@ use std::cell::Cell;
 
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3, Vector4};
 use neurotrack_core::controllers::Controller;
-use neurotrack_core::identifier::DnnParams;
-use neurotrack_core::ode::rk4_step;
-use neurotrack_core::plant::unicycle_rate;
 use neurotrack_core::prelude::*;
 use neurotrack_core::reference::sample;
-use neurotrack_core::sim::MeasurementNoise;
+use neurotrack_core::rk4_step;
+use neurotrack_core::unicycle_rate;
+use neurotrack_core::DnnParams;
+use neurotrack_core::MeasurementNoise;
 
 struct Counting;
 

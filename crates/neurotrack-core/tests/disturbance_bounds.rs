@@ -1,6 +1,6 @@
 //! Disturbances of eq. (1) and Assumption 1 (eq. (2)).
 
-use neurotrack_core::disturbance::{
+use neurotrack_core::{
     AssumptionViolation, Disturbance, PiecewiseNoise, Sine, SlipBursts, MAX_SINES,
 };
 use proptest::prelude::*;

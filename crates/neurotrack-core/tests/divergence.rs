@@ -2,13 +2,13 @@
 //! are not available are NaN (null), never 0.
 
 use nalgebra::Vector1;
-use neurotrack_core::identifier::BarrierCrossed;
-use neurotrack_core::metrics::{Metrics, MetricsAccumulator};
 use neurotrack_core::prelude::*;
 use neurotrack_core::reference::{CurvePoint, Path};
-use neurotrack_core::sim::{
+use neurotrack_core::BarrierCrossed;
+use neurotrack_core::{
     divergence_bound, reference_bbox_diagonal, Quantity, StopReason, DIVERGENCE_FACTOR,
 };
+use neurotrack_core::{Metrics, MetricsAccumulator};
 
 fn cfg(dt: f64) -> SimConfig {
     SimConfig {

@@ -43,16 +43,16 @@
 //! `e` keeps a forced response of order `|f| / |Abar|`.
 
 use nalgebra::{Matrix2, Matrix3, Matrix3x2, Vector2, Vector3};
-use neurotrack_core::controllers::dnn_ism::{
+use neurotrack_core::controllers::DnnIsmState;
+use neurotrack_core::controllers::{
     nominal_control, nominal_control_working, phi1, phi2, robust_control, sliding_integrand,
     sliding_variable,
 };
-use neurotrack_core::controllers::DnnIsmState;
 use neurotrack_core::error::virtual_inputs;
-use neurotrack_core::identifier::DnnState;
-use neurotrack_core::ode::{rk4_step, OdeState};
 use neurotrack_core::paper;
 use neurotrack_core::prelude::*;
+use neurotrack_core::DnnState;
+use neurotrack_core::{rk4_step, OdeState};
 
 const DT: f64 = 1e-3;
 /// `f(t) = (A1 sin 3t + B1, A2 cos t + B2)`.

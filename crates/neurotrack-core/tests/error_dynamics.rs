@@ -2,8 +2,8 @@
 
 use nalgebra::{Vector2, Vector3};
 use neurotrack_core::error::{error_rate, lpv_rate, tracking_error, virtual_inputs};
-use neurotrack_core::plant::{unicycle_rate, Input, Pose};
 use neurotrack_core::reference::{Circle, Lissajous, Path, RefSample};
+use neurotrack_core::{unicycle_rate, Input, Pose};
 use proptest::prelude::*;
 
 /// The reference sample at `t + s` along eq. (3): position from the curve, `theta_d` advanced

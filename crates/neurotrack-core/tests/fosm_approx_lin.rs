@@ -4,7 +4,7 @@
 //! the paper's disturbances with the core simulator.
 
 use nalgebra::{Matrix3, Vector2, Vector3};
-use neurotrack_core::controllers::fosm::sat;
+use neurotrack_core::controllers::sat;
 use neurotrack_core::error::error_rate;
 use neurotrack_core::prelude::*;
 

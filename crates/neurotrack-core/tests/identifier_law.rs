@@ -1,8 +1,8 @@
 //! The DNN identifier (13) and the barrier learning laws (14).
 
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
-use neurotrack_core::identifier::{Activations, DnnParams, DnnState, WeightMode};
-use neurotrack_core::sigmoid::{CMapping, Sigmoid1, Sigmoid2};
+use neurotrack_core::{Activations, DnnParams, DnnState, WeightMode};
+use neurotrack_core::{CMapping, Sigmoid1, Sigmoid2};
 use proptest::prelude::*;
 
 fn spd3(l: &[f64; 6], shift: f64) -> Matrix3<f64> {

@@ -1,6 +1,6 @@
 //! Online metrics against exact integrals.
 
-use neurotrack_core::metrics::MetricsAccumulator;
+use neurotrack_core::MetricsAccumulator;
 use proptest::prelude::*;
 
 fn feed_linear(a: f64, b: f64, dt: f64, n: usize, window: f64) -> MetricsAccumulator {

@@ -1,11 +1,11 @@
 //! Convergence order of the classical RK4 step.
 
 use nalgebra::{Vector1, Vector2};
-use neurotrack_core::ode::rk4_step;
+use neurotrack_core::rk4_step;
 use std::convert::Infallible;
 
 /// Integrate `y' = f(t, y)` from 0 to `t_end` with `n` RK4 steps.
-fn integrate<S: neurotrack_core::ode::OdeState>(
+fn integrate<S: neurotrack_core::OdeState>(
     y0: S,
     t_end: f64,
     n: usize,

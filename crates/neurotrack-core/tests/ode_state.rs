@@ -3,7 +3,7 @@
 //! `y + h k` component by component.
 
 use nalgebra::{Matrix2x3, Vector3};
-use neurotrack_core::ode::OdeState;
+use neurotrack_core::OdeState;
 use proptest::prelude::*;
 
 fn vec3() -> impl Strategy<Value = Vector3<f64>> {

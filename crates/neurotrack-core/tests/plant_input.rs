@@ -3,8 +3,8 @@
 //! multiplicatively perturbed kinematics.
 
 use nalgebra::Vector2;
-use neurotrack_core::plant::unicycle_rate;
 use neurotrack_core::prelude::*;
+use neurotrack_core::unicycle_rate;
 use proptest::prelude::*;
 
 proptest! {

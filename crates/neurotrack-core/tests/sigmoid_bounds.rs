@@ -1,7 +1,7 @@
 //! Sigmoid activations (11): pole detection and the bounds of (12).
 
 use nalgebra::Vector3;
-use neurotrack_core::sigmoid::{CMapping, Sigmoid1, Sigmoid2, SigmoidEntry, Singularity};
+use neurotrack_core::{CMapping, Sigmoid1, Sigmoid2, SigmoidEntry, Singularity};
 use proptest::prelude::*;
 
 fn entry(a: f64, b: f64, c: [f64; 3]) -> SigmoidEntry {

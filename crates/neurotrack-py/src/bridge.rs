@@ -12,17 +12,17 @@
 
 use neurotrack::controllers::{Reporting, WithController};
 use neurotrack::design::{GainSource, ScenarioDesign};
-use neurotrack::paper::{PaperOptions, PaperOutcome};
-use neurotrack::runner::{Row, RunOptions, RunResult};
 use neurotrack::scenario::{Checked, Scenario, PRESETS};
 use neurotrack::sweep::{SweepOptions, SweepOutcome, SweepSpec};
 use neurotrack::{ControllerKind, Error, Progress};
-use neurotrack_core::control_loop::{ControlLoop, LoopConfig, LoopError};
+use neurotrack::{PaperOptions, PaperOutcome};
+use neurotrack::{Row, RunOptions, RunResult};
 use neurotrack_core::controllers::{
     ApproxLin, Controller, Diagnostics, DnnIsm, Fosm, Kanayama, Maghenem, SuperTwisting,
 };
-use neurotrack_core::plant::{Input, Pose};
 use neurotrack_core::reference::{sample, Path as _, RefSample};
+use neurotrack_core::{ControlLoop, LoopConfig, LoopError};
+use neurotrack_core::{Input, Pose};
 use std::path::Path;
 
 /// The names of the embedded presets.
@@ -73,7 +73,7 @@ pub fn to_toml(scn: &Scenario) -> String {
 /// controller, checked by building it with the library's `controllers::build` (so a controller
 /// added to the library is validated here without a change).
 pub fn check(scn: &Scenario) -> Result<Checked, Error> {
-    neurotrack::runner::check_steps(scn)?;
+    neurotrack::check_steps(scn)?;
     let checked = scn.check()?;
     validate(scn.controller, scn, &checked)?;
     Ok(checked)
@@ -333,7 +333,7 @@ macro_rules! each_loop {
 }
 
 /// How a control loop is configured: the core's [`LoopConfig`] fields.
-pub use neurotrack_core::control_loop::MeasurementHold;
+pub use neurotrack_core::MeasurementHold;
 
 /// LIBRARY GAP 2: a control loop for the named controller (default: the scenario's) of a
 /// validated scenario, run every `dt` seconds, with the validation warnings of the controller's

@@ -3,7 +3,7 @@
 //! - `step/<controller>`: one control step, `Simulator::sample` + `Simulator::advance` (one RK4
 //!   step of plant, `theta_d` and controller states). Throughput is reported in steps/s.
 //! - `run/<controller>/{metrics,series}`: one full 60 000-step paper run through
-//!   [`neurotrack::runner::run`], without and with the kept time series.
+//!   [`neurotrack::run`], without and with the kept time series.
 //!
 //! Run: `cargo bench -p neurotrack --bench steps` (see docs/performance.md).
 //! A 100-run sweep benchmark is to be added here by the lead (not yet written).
@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use neurotrack::controllers::{build, Reporting, WithController};
-use neurotrack::runner::{run, RunOptions};
+use neurotrack::{run, RunOptions};
 use neurotrack::{ControllerKind, RunStatus, Scenario};
 use neurotrack_core::prelude::*;
 

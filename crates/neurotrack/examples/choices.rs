@@ -16,12 +16,13 @@
 //! `... -- design` prints the largest decay rate `mu` of Theorem 2 for the gain `K = 0`.
 
 use nalgebra::{Matrix2x3, Matrix3};
-use neurotrack::runner::{simulate, Reporting, RunOptions, RunResult, SigmoidReport};
+use neurotrack::controllers::Reporting;
+use neurotrack::{simulate, RunOptions, RunResult, SigmoidReport};
 use neurotrack::{ControllerKind, Scenario};
-use neurotrack_core::controllers::dnn_ism::{DnnIsm, DnnIsmState};
 use neurotrack_core::controllers::{Context, Controller, Diagnostics, Fault};
+use neurotrack_core::controllers::{DnnIsm, DnnIsmState};
 use neurotrack_core::error::virtual_inputs;
-use neurotrack_core::plant::Input;
+use neurotrack_core::Input;
 use std::cell::Cell;
 
 /// The DNN + ISM controller with the reading alternatives switched on or off.
@@ -66,12 +67,10 @@ impl Controller for Alt {
             // The barrier on the identifier's own e_hat, then the control with e_hat := e.
             let value = self.inner.id.barrier_value(&x.id.e_hat, &ctx.e);
             if value.partial_cmp(&self.inner.id.delta_bar) != Some(std::cmp::Ordering::Less) {
-                return Err(Fault::BarrierViolated(
-                    neurotrack_core::identifier::BarrierCrossed {
-                        value,
-                        bound: self.inner.id.delta_bar,
-                    },
-                ));
+                return Err(Fault::BarrierViolated(neurotrack_core::BarrierCrossed {
+                    value,
+                    bound: self.inner.id.delta_bar,
+                }));
             }
             let out = self.inner.sample(ctx, &Self::on_e(x, ctx))?;
             self.diag = self.inner.diagnostics();

@@ -19,10 +19,10 @@ use std::time::{Duration, Instant};
 
 use neurotrack::Scenario;
 use neurotrack_core::error::tracking_error;
-use neurotrack_core::ode::rk4_step;
-use neurotrack_core::plant::unicycle_rate;
 use neurotrack_core::prelude::*;
 use neurotrack_core::reference::sample;
+use neurotrack_core::rk4_step;
+use neurotrack_core::unicycle_rate;
 
 /// A pose measurement taken at `t` (step `k`).
 struct Measurement {

@@ -64,15 +64,6 @@ pub fn controller_style(controller: ControllerKind) -> Style {
     }
 }
 
-/// A distinct style for the `i`-th curve of an overlay that is not a controller.
-pub fn palette(i: usize) -> Style {
-    let c = colors::PALETTE[i % colors::PALETTE.len()];
-    Style {
-        color: c,
-        line: LineStyle::Solid,
-    }
-}
-
 /// A column of the series.
 type Column = fn(&Row) -> f64;
 

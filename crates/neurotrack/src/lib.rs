@@ -78,25 +78,41 @@
 #![warn(missing_docs)]
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod compare;
+// The file layout is not the API: the modules below are private and the crate root re-exports
+// what a program calling the library needs (rapier's curated `pub use` list). Six modules stay
+// public because each is one cohesive group a caller browses as a whole: the scenario schema
+// (`scenario`), the controller registry (`controllers`), the LMI design of a scenario
+// (`design`), sweeps (`sweep`), output directories and files (`output`) and the resource
+// limits (`limits`). Each of them has private submodules or a curated list of its own.
+mod compare;
 pub mod controllers;
 pub mod design;
-pub mod error;
-pub mod figures;
+mod error;
+mod figures;
 pub mod limits;
 pub mod output;
-pub mod paper;
-pub mod progress;
-pub mod report;
-pub mod runner;
+mod paper;
+mod progress;
+mod report;
+mod runner;
 pub mod scenario;
-pub mod spline;
-pub mod status;
+mod spline;
+mod status;
 pub mod sweep;
 
+pub use compare::{compare, compare_with, default_controllers};
 pub use controllers::ControllerKind;
-pub use error::{Error, Result, Warning};
+pub use error::{BoxError, Error, Result, Warning};
+pub use paper::{
+    compact_toml, reproduce, EnsembleRow, LabelledRun, PaperOptions, PaperOutcome, Spread,
+    ENSEMBLE_SEEDS, PAPER_RUNS,
+};
 pub use progress::{NoProgress, Progress};
-pub use runner::{run, RunOptions, RunResult};
+pub use report::{design_html, metrics_markdown, sig4};
+pub use runner::{
+    check_steps, run, run_checked, simulate, BarrierReport, IdentificationReport, MetricsJson, Row,
+    RunOptions, RunResult, SigmoidReport, MAX_BBOX_SAMPLES, MAX_SERIES_ROWS, MAX_STEPS_PER_RUN,
+};
 pub use scenario::Scenario;
+pub use spline::{RefPath, WaypointSpline};
 pub use status::RunStatus;

@@ -7,9 +7,9 @@ use crate::progress::Progress;
 use crate::scenario::{Checked, Scenario};
 use crate::status::RunStatus;
 use neurotrack_core::controllers::Controller;
-use neurotrack_core::metrics::{Metrics, MetricsAccumulator};
 use neurotrack_core::prelude::*;
-use neurotrack_core::sim::StepRecord;
+use neurotrack_core::StepRecord;
+use neurotrack_core::{Metrics, MetricsAccumulator};
 use serde::Serialize;
 
 /// One row of `timeseries.csv`.
@@ -419,7 +419,7 @@ pub fn simulate<C: Controller + Reporting>(
     // The divergence rule: |e| > 5 (diagonal of the reference's bounding box + |e(0)|); the
     // bound is set once |e(0)| is known (the first sample cannot exceed it).
     let bbox_step = (t_end / MAX_BBOX_SAMPLES).max(scn.dt);
-    let bbox = neurotrack_core::sim::reference_bbox_diagonal(&sim.path, t_end, bbox_step);
+    let bbox = neurotrack_core::reference_bbox_diagonal(&sim.path, t_end, bbox_step);
     if opts.keep_series {
         result.series.reserve_exact(n_steps as usize + 1);
     }
@@ -437,7 +437,7 @@ pub fn simulate<C: Controller + Reporting>(
             }
         };
         if k == 0 {
-            sim.set_divergence_bound(neurotrack_core::sim::divergence_bound(bbox, rec.e.norm()));
+            sim.set_divergence_bound(neurotrack_core::divergence_bound(bbox, rec.e.norm()));
         }
         acc.push_error(rec.t, rec.e.norm());
         diag.push(&rec);
@@ -471,7 +471,7 @@ pub fn simulate<C: Controller + Reporting>(
     result.metrics = acc.finish().into();
     if let Some(bound) = bound {
         let violated_at = match fault.map(|f| f.reason) {
-            Some(neurotrack_core::sim::StopReason::Controller(Fault::BarrierViolated(_))) => {
+            Some(neurotrack_core::StopReason::Controller(Fault::BarrierViolated(_))) => {
                 fault.map(|f| f.t)
             }
             _ => None,

@@ -1,7 +1,7 @@
 //! The status of a run, as written in metrics.json and runs.csv.
 
 use neurotrack_core::controllers::Fault;
-use neurotrack_core::sim::{SimFault, StopReason};
+use neurotrack_core::{SimFault, StopReason};
 use serde::{Deserialize, Serialize};
 
 /// How a run ended. The variants are declared in alphabetical order of their words, so that maps

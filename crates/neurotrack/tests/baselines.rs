@@ -2,9 +2,9 @@
 //! through the application: `run`, `compare` and `sweep`, their scenario tables, and their
 //! parameter rules refused with the field and the rule named.
 
-use neurotrack::runner::RunOptions;
 use neurotrack::scenario::DisturbanceCfg;
 use neurotrack::sweep::{run_sweep, SweepOptions, SweepSpec};
+use neurotrack::RunOptions;
 use neurotrack::{ControllerKind, Error, RunResult, RunStatus, Scenario};
 
 const BASELINES: [ControllerKind; 2] = [ControllerKind::Fosm, ControllerKind::ApproxLin];
@@ -106,7 +106,7 @@ fn compare_runs_both_and_writes_them_into_metrics_json() {
     let mut scn = Scenario::preset("paper").unwrap();
     scn.duration = 2.0;
     scn.window_start = 1.0;
-    let runs = neurotrack::compare::compare(&scn, &BASELINES, dir.path(), false).unwrap();
+    let runs = neurotrack::compare(&scn, &BASELINES, dir.path(), false).unwrap();
     assert_eq!(runs.len(), 2);
     assert!(runs.iter().all(|r| r.status == RunStatus::Ok));
     let json = std::fs::read_to_string(dir.path().join("metrics.json")).unwrap();
@@ -114,7 +114,7 @@ fn compare_runs_both_and_writes_them_into_metrics_json() {
         assert!(json.contains(&format!("\"{k}\"")), "{k} missing: {json}");
     }
     // And the default set of `compare` includes them.
-    let default = neurotrack::compare::default_controllers();
+    let default = neurotrack::default_controllers();
     assert!(BASELINES.iter().all(|k| default.contains(k)));
 }
 

@@ -3,7 +3,7 @@
 //! Horizons are shortened to 20 s (one run costs ~20 ms); the thresholds are the issue's own
 //! (identification ratio < 0.2) or, for the ablation, a factor 2 where 60 s runs show 16x.
 
-use neurotrack::runner::RunOptions;
+use neurotrack::RunOptions;
 use neurotrack::Scenario;
 use neurotrack::{ControllerKind, RunStatus};
 use proptest::prelude::*;

@@ -1,7 +1,7 @@
 //! Output files of a run (timeseries.csv, metrics.json), also for runs that stop early.
 
 use neurotrack::output::{write_run, CSV_HEADER};
-use neurotrack::runner::RunOptions;
+use neurotrack::RunOptions;
 use neurotrack::RunStatus;
 use neurotrack::{RunResult, Scenario};
 use std::path::Path;

@@ -2,7 +2,7 @@
 //! their series; PNGs decode at the figure's size; the HTML report is self-contained; a folder
 //! holding someone else's files is refused unless forced.
 
-use neurotrack::paper::{reproduce, PaperOptions};
+use neurotrack::{reproduce, PaperOptions};
 use std::path::Path;
 
 fn opts(force: bool) -> PaperOptions {
@@ -206,7 +206,7 @@ fn compact_toml_is_the_same_scenario() {
     for preset in ["paper", "paper-identifier", "waypoints"] {
         let scn = neurotrack::Scenario::preset(preset).unwrap();
         let full = scn.to_toml();
-        let compact = neurotrack::paper::compact_toml(&full);
+        let compact = neurotrack::compact_toml(&full);
         assert!(
             compact.lines().count() < full.lines().count(),
             "{preset}: not compact"
@@ -228,7 +228,7 @@ fn compact_toml_is_the_same_scenario() {
 fn design_section_is_tables_with_json_behind_details() {
     let scn = neurotrack::Scenario::preset("paper").unwrap();
     let d = neurotrack::design::design(&scn).unwrap();
-    let html = neurotrack::report::design_html(&d.json, &d.notes);
+    let html = neurotrack::design_html(&d.json, &d.notes);
     let details = html.find("<details>").expect("JSON behind <details>");
     let visible = &html[..details];
     assert!(visible.contains("<table"), "tables");
@@ -245,15 +245,9 @@ fn design_section_is_tables_with_json_behind_details() {
         "numbers with more than 4 significant digits: {long:?}"
     );
     assert_eq!(
-        neurotrack::report::sig4(&serde_json::json!(1.23456789e-3)),
+        neurotrack::sig4(&serde_json::json!(1.23456789e-3)),
         "0.001235"
     );
-    assert_eq!(
-        neurotrack::report::sig4(&serde_json::json!(-99.98123)),
-        "-99.98"
-    );
-    assert_eq!(
-        neurotrack::report::sig4(&serde_json::json!(2.5e-9)),
-        "2.500e-9"
-    );
+    assert_eq!(neurotrack::sig4(&serde_json::json!(-99.98123)), "-99.98");
+    assert_eq!(neurotrack::sig4(&serde_json::json!(2.5e-9)), "2.500e-9");
 }

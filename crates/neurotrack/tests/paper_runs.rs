@@ -1,7 +1,7 @@
 //! Full runs of the paper's scenario (Sec. IV) and its as-printed reading.
 
-use neurotrack::runner::{run_checked, RunOptions};
 use neurotrack::Scenario;
+use neurotrack::{run_checked, RunOptions};
 use neurotrack::{ControllerKind, RunStatus};
 use std::f64::consts::FRAC_PI_2;
 
@@ -198,7 +198,7 @@ fn initial_barrier_value_by_hand() {
 }
 
 /// The series of the first `t_cut` seconds of a run of the paper scenario with horizon `duration`.
-fn prefix(controller: &str, duration: f64, t_cut: f64) -> Vec<neurotrack::runner::Row> {
+fn prefix(controller: &str, duration: f64, t_cut: f64) -> Vec<neurotrack::Row> {
     let mut scn = Scenario::preset("paper").unwrap();
     scn.duration = duration;
     let r = neurotrack::run(&scn, controller.parse().unwrap(), opts()).unwrap();
@@ -214,7 +214,7 @@ fn prefix(controller: &str, duration: f64, t_cut: f64) -> Vec<neurotrack::runner
 fn short_run_is_prefix_of_long_run_c30() {
     let (a, b) = (prefix("c30", 2.0, 2.0), prefix("c30", 20.0, 2.0));
     assert_eq!(a.len(), 2001);
-    let key = |r: &neurotrack::runner::Row| (r.t, r.x, r.y, r.theta, r.v, r.omega);
+    let key = |r: &neurotrack::Row| (r.t, r.x, r.y, r.theta, r.v, r.omega);
     assert!(a.iter().map(key).eq(b.iter().map(key)));
 }
 

@@ -7,11 +7,11 @@
 //! a file: the message holds the shrunk scenario as TOML; `PROPTEST_RNG_SEED=<u64>` fixes the
 //! seed and `PROPTEST_CASES` the number of cases.
 
-use neurotrack::runner::{run_checked, RunOptions, RunResult};
 use neurotrack::scenario::{
     BandLimitedCfg, BurstsCfg, ChannelCfg, DisturbanceCfg, EHat0Cfg, EHat0Named, NoiseComponentCfg,
     PoseCfg, ReferenceCfg, SineCfg,
 };
+use neurotrack::{run_checked, RunOptions, RunResult};
 use neurotrack::{ControllerKind, RunStatus};
 use neurotrack::{Error, Scenario};
 use neurotrack_core::reference::Path;

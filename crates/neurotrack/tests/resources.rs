@@ -94,7 +94,7 @@ fn merge_checks_claimed_counts_against_the_files() {
         &neurotrack::sweep::SweepOptions {
             jobs: Some(1),
             shard: None,
-            progress: &neurotrack::progress::NoProgress,
+            progress: &neurotrack::NoProgress,
         },
     )
     .unwrap();
@@ -140,13 +140,7 @@ fn compare_bounds_the_total_of_its_series() {
     let mut scn = neurotrack::Scenario::preset("paper").unwrap();
     scn.duration = 10000.0;
     let t = std::time::Instant::now();
-    let e = neurotrack::compare::compare(
-        &scn,
-        &neurotrack::compare::default_controllers(),
-        &out,
-        false,
-    )
-    .unwrap_err();
+    let e = neurotrack::compare(&scn, &neurotrack::default_controllers(), &out, false).unwrap_err();
     let msg = e.to_string();
     assert!(
         matches!(e, neurotrack::Error::Config { .. })

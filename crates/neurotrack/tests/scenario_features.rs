@@ -1,10 +1,10 @@
 //! Scenario features beyond the paper: saturation, measurement noise, waypoint splines,
 //! band-limited noise, the boundary layer.
 
-use neurotrack::runner::RunOptions;
-use neurotrack::spline::WaypointSpline;
 use neurotrack::ControllerKind;
+use neurotrack::RunOptions;
 use neurotrack::Scenario;
+use neurotrack::WaypointSpline;
 use neurotrack_core::reference::Path;
 use proptest::prelude::*;
 

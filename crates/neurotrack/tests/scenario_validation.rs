@@ -1,7 +1,7 @@
 //! Bad scenarios are rejected with an error that names the offending field and rule.
 
-use neurotrack::runner::RunOptions;
 use neurotrack::scenario::ReferenceCfg;
+use neurotrack::RunOptions;
 use neurotrack::{Error, Scenario};
 
 /// A short run (at most 0.05 s) of the scenario's own controller: the DNN rules may be checked

@@ -1,8 +1,8 @@
 //! Statuses and metrics that tell the truth: the divergence rule of every run, `null` metrics for
 //! a run without samples, the whole-steps rule.
 
-use neurotrack::runner::{run, RunOptions};
 use neurotrack::scenario::Scenario;
+use neurotrack::{run, RunOptions};
 use neurotrack::{ControllerKind, RunStatus};
 
 fn scenario(over: &str) -> Scenario {
@@ -12,7 +12,7 @@ fn scenario(over: &str) -> Scenario {
 fn quick() -> RunOptions<'static> {
     RunOptions {
         keep_series: true,
-        progress: &neurotrack::progress::NoProgress,
+        progress: &neurotrack::NoProgress,
     }
 }
 
@@ -101,7 +101,7 @@ params = { "initial_pose.x" = { uniform = [1.0, 1.02] } }
         &neurotrack::sweep::SweepOptions {
             jobs: Some(1),
             shard: None,
-            progress: &neurotrack::progress::NoProgress,
+            progress: &neurotrack::NoProgress,
         },
     )
     .unwrap();

@@ -17,7 +17,7 @@
 //! turns it into `(l + 2 zeta a)(l^2 + 2 zeta a l + a^2)`: frozen-time poles at `-2 zeta a` and
 //! `-zeta a +- i a sqrt(1 - zeta^2)`, for `0 < zeta < 1` and `a > max |omega_d|` (so `k_y > 0`).
 
-use super::{Context, Controller, Fault};
+use super::{Context, StatelessLaw};
 use crate::fmath::cos;
 use crate::param::{positive, InvalidParam};
 use crate::plant::Input;
@@ -86,18 +86,6 @@ impl ApproxLin {
         }
     }
 
-    /// The control law at one instant: `v = v_d cos(e1) + k_x e2`,
-    /// `omega = omega_d + k_y e3 + k_theta e1`.
-    #[inline]
-    pub fn law(&self, ctx: &Context) -> Input {
-        let (e, r) = (&ctx.e, &ctx.r);
-        let (kx, ky, ktheta) = self.gains_at(r);
-        Input::new(
-            r.v_d * cos(e[0]) + kx * e[1],
-            r.omega_d + ky * e[2] + ktheta * e[0],
-        )
-    }
-
     /// Check the parameters on their own: for the schedule `0 < zeta < 1` and `a > 0`, for
     /// constant gains `k_x, k_y, k_theta > 0`. The schedule also needs `a > max |omega_d|`:
     /// see [`Self::validate_for_reference`].
@@ -144,22 +132,17 @@ fn positive_finite(values: &[(&'static str, f64)]) -> Result<(), InvalidParam> {
     }
 }
 
-impl Controller for ApproxLin {
-    type State = ();
-    type Hold = ();
-
-    fn init(&mut self, _ctx: &Context) -> Result<(), Fault> {
-        Ok(())
-    }
-
+impl StatelessLaw for ApproxLin {
+    /// The control law at one instant: `v = v_d cos(e1) + k_x e2`,
+    /// `omega = omega_d + k_y e3 + k_theta e1`.
     #[inline]
-    fn sample(&mut self, ctx: &Context, _x: &()) -> Result<(Input, ()), Fault> {
-        Ok((self.law(ctx), ()))
-    }
-
-    #[inline]
-    fn rate(&self, _: &Context, _: &(), _: &(), _: &Input) -> Result<(), Fault> {
-        Ok(())
+    fn law(&self, ctx: &Context) -> Input {
+        let (e, r) = (&ctx.e, &ctx.r);
+        let (kx, ky, ktheta) = self.gains_at(r);
+        Input::new(
+            r.v_d * cos(e[0]) + kx * e[1],
+            r.omega_d + ky * e[2] + ktheta * e[0],
+        )
     }
 }
 

@@ -8,7 +8,7 @@
 //! `omega = omega_d + K_theta e1 + v_d K_y e2 phi(e1)`, `phi(e1) = sin(e1)/4 e1`, read as
 //! `phi(e1) = sin(e1) e1 / 4`. See docs/paper-notes.md, eq. (30), for why this is a typo.
 
-use super::{Context, Controller, Fault};
+use super::{Context, StatelessLaw};
 use crate::fmath::{cos, sin, sinc};
 use crate::plant::Input;
 
@@ -39,9 +39,16 @@ impl Maghenem {
         }
     }
 
+    /// Check the gains: `K_x, K_y, K_theta > 0`.
+    pub fn validate(&self) -> Result<(), crate::param::InvalidParam> {
+        crate::param::positive(&[("kx", self.kx), ("ky", self.ky), ("ktheta", self.ktheta)])
+    }
+}
+
+impl StatelessLaw for Maghenem {
     /// The control law (30) at one instant.
     #[inline]
-    pub fn law(&self, ctx: &Context) -> Input {
+    fn law(&self, ctx: &Context) -> Input {
         let (e, r) = (&ctx.e, &ctx.r);
         let v = r.v_d * cos(e[0]) + self.kx * e[1];
         let lateral = if self.as_printed {
@@ -51,31 +58,5 @@ impl Maghenem {
         };
         let omega = r.omega_d + self.ktheta * e[0] + r.v_d * self.ky * lateral;
         Input::new(v, omega)
-    }
-}
-
-impl Controller for Maghenem {
-    type State = ();
-    type Hold = ();
-
-    fn init(&mut self, _ctx: &Context) -> Result<(), Fault> {
-        Ok(())
-    }
-
-    #[inline]
-    fn sample(&mut self, ctx: &Context, _x: &()) -> Result<(Input, ()), Fault> {
-        Ok((self.law(ctx), ()))
-    }
-
-    #[inline]
-    fn rate(&self, _: &Context, _: &(), _: &(), _: &Input) -> Result<(), Fault> {
-        Ok(())
-    }
-}
-
-impl Maghenem {
-    /// Check the gains: `K_x, K_y, K_theta > 0`.
-    pub fn validate(&self) -> Result<(), crate::param::InvalidParam> {
-        crate::param::positive(&[("kx", self.kx), ("ky", self.ky), ("ktheta", self.ktheta)])
     }
 }

@@ -16,7 +16,7 @@
 //! `e3' = -(1 + d1) omega e2 - v_d eps sat(e3)`: the lateral error decays for `v_d > 0` once `e2`
 //! has reached zero. `0 < eps < 1` keeps the arcsine defined.
 
-use super::{Context, Controller, Fault};
+use super::{Context, StatelessLaw};
 use crate::fmath::{asin, cos};
 use crate::param::{positive, InvalidParam};
 use crate::plant::Input;
@@ -61,16 +61,6 @@ impl Fosm {
         e1 + asin(self.eps * sat(e3, self.beta))
     }
 
-    /// The control law at one instant:
-    /// `v = v_d cos(e1) + k1 sat(e2)`, `omega = omega_d + k2 sat(e1 + arcsin(eps sat(e3)))`.
-    #[inline]
-    pub fn law(&self, ctx: &Context) -> Input {
-        let (e, r) = (&ctx.e, &ctx.r);
-        let v = r.v_d * cos(e[0]) + self.k1 * sat(e[1], self.beta);
-        let omega = r.omega_d + self.k2 * sat(self.heading_surface(e[0], e[2]), self.beta);
-        Input::new(v, omega)
-    }
-
     /// Check the parameters for a control period `dt`:
     /// `k1, k2, beta > 0`, `0 < eps < 1` (so the arcsine is defined), and the discrete-stability
     /// rule `(k / beta) dt < 2` for `k = k1` and `k = k2`.
@@ -105,22 +95,15 @@ impl Fosm {
     }
 }
 
-impl Controller for Fosm {
-    type State = ();
-    type Hold = ();
-
-    fn init(&mut self, _ctx: &Context) -> Result<(), Fault> {
-        Ok(())
-    }
-
+impl StatelessLaw for Fosm {
+    /// The control law at one instant:
+    /// `v = v_d cos(e1) + k1 sat(e2)`, `omega = omega_d + k2 sat(e1 + arcsin(eps sat(e3)))`.
     #[inline]
-    fn sample(&mut self, ctx: &Context, _x: &()) -> Result<(Input, ()), Fault> {
-        Ok((self.law(ctx), ()))
-    }
-
-    #[inline]
-    fn rate(&self, _: &Context, _: &(), _: &(), _: &Input) -> Result<(), Fault> {
-        Ok(())
+    fn law(&self, ctx: &Context) -> Input {
+        let (e, r) = (&ctx.e, &ctx.r);
+        let v = r.v_d * cos(e[0]) + self.k1 * sat(e[1], self.beta);
+        let omega = r.omega_d + self.k2 * sat(self.heading_surface(e[0], e[2]), self.beta);
+        Input::new(v, omega)
     }
 }
 

@@ -4,7 +4,7 @@
 //! In this crate's error coordinates (4) (`e1` heading, `e2` longitudinal, `e3` lateral error):
 //! `v = v_d cos(e1) + K_x e2`, `omega = omega_d + v_d (K_y e3 + K_theta sin(e1))`.
 
-use super::{Context, Controller, Fault};
+use super::{Context, StatelessLaw};
 use crate::fmath::{cos, sin};
 use crate::plant::Input;
 
@@ -32,25 +32,14 @@ impl Default for Kanayama {
     }
 }
 
-impl Controller for Kanayama {
-    type State = ();
-    type Hold = ();
-
-    fn init(&mut self, _ctx: &Context) -> Result<(), Fault> {
-        Ok(())
-    }
-
+impl StatelessLaw for Kanayama {
+    /// `v = v_d cos(e1) + K_x e2`, `omega = omega_d + v_d (K_y e3 + K_theta sin(e1))`.
     #[inline]
-    fn sample(&mut self, ctx: &Context, _x: &()) -> Result<(Input, ()), Fault> {
+    fn law(&self, ctx: &Context) -> Input {
         let (e, r) = (&ctx.e, &ctx.r);
         let v = r.v_d * cos(e[0]) + self.kx * e[1];
         let omega = r.omega_d + r.v_d * (self.ky * e[2] + self.ktheta * sin(e[0]));
-        Ok((Input::new(v, omega), ()))
-    }
-
-    #[inline]
-    fn rate(&self, _: &Context, _: &(), _: &(), _: &Input) -> Result<(), Fault> {
-        Ok(())
+        Input::new(v, omega)
     }
 }
 

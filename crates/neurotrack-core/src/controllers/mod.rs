@@ -4,17 +4,23 @@
 //! and may carry a continuous internal state (DNN weights, identifier, ISM integral, super-twisting
 //! integrator) whose vector field [`Controller::rate`] is integrated together with the plant.
 
-pub mod approx_lin;
-pub mod c30;
-pub mod dnn_ism;
-pub mod fosm;
-pub mod kanayama;
-pub mod super_twisting;
+//! Stateless laws (a function of the [`Context`] alone: [`Maghenem`], [`Kanayama`], [`Fosm`],
+//! [`ApproxLin`]) implement [`StatelessLaw`] and get their [`Controller`] impl from it.
+
+mod approx_lin;
+mod c30;
+mod dnn_ism;
+mod fosm;
+mod kanayama;
+mod super_twisting;
 
 pub use approx_lin::{ApproxLin, ApproxLinGains};
 pub use c30::Maghenem;
-pub use dnn_ism::{DnnIsm, DnnIsmBuilder, DnnIsmOptions, DnnIsmState, Reading, SwitchLaw};
-pub use fosm::Fosm;
+pub use dnn_ism::{
+    nominal_control, nominal_control_working, phi1, phi2, robust_control, sliding_integrand,
+    sliding_variable, DnnIsm, DnnIsmBuilder, DnnIsmOptions, DnnIsmState, Reading, SwitchLaw,
+};
+pub use fosm::{sat, Fosm};
 pub use kanayama::Kanayama;
 pub use super_twisting::SuperTwisting;
 
@@ -128,5 +134,34 @@ pub trait Controller {
     /// Diagnostics of the last sample.
     fn diagnostics(&self) -> Diagnostics {
         Diagnostics::default()
+    }
+}
+
+/// A controller without internal state: the input is a function of the [`Context`] alone.
+///
+/// Every `StatelessLaw` is a [`Controller`] with `State = Hold = ()`: `init` and `rate` do
+/// nothing and `sample` evaluates [`StatelessLaw::law`].
+pub trait StatelessLaw {
+    /// The control law at one instant.
+    fn law(&self, ctx: &Context) -> Input;
+}
+
+impl<L: StatelessLaw> Controller for L {
+    type State = ();
+    type Hold = ();
+
+    #[inline]
+    fn init(&mut self, _ctx: &Context) -> Result<(), Fault> {
+        Ok(())
+    }
+
+    #[inline]
+    fn sample(&mut self, ctx: &Context, _x: &()) -> Result<(Input, ()), Fault> {
+        Ok((self.law(ctx), ()))
+    }
+
+    #[inline]
+    fn rate(&self, _: &Context, _: &(), _: &(), _: &Input) -> Result<(), Fault> {
+        Ok(())
     }
 }

@@ -10,7 +10,7 @@ use crate::scenario::validate::{err, matrix3, require_spd, scalar_or_matrix};
 use crate::scenario::{Checked, Scenario};
 use nalgebra::{Matrix2, Matrix2x3, Matrix3, Vector3};
 use neurotrack_core::prelude::*;
-use neurotrack_core::sigmoid::{SigmoidEntry, Singularity};
+use neurotrack_core::{SigmoidEntry, Singularity};
 use serde::{Deserialize, Serialize};
 
 /// Which reading of eqs. (19)-(21).

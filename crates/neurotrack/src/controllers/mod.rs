@@ -9,7 +9,7 @@
 //!    one application config type in a file of this folder when the TOML shape differs, as for
 //!    [`dnn_ism::DnnIsmCfg`]), and an empty [`Reporting`] impl or a real one.
 
-pub mod dnn_ism;
+pub(crate) mod dnn_ism;
 
 use crate::error::{Error, Result};
 pub use crate::runner::Reporting;
@@ -18,7 +18,7 @@ use crate::scenario::{Checked, Scenario};
 use neurotrack_core::controllers::{
     ApproxLin, ApproxLinGains, Controller, DnnIsm, Fosm, Kanayama, Maghenem, SuperTwisting,
 };
-use neurotrack_core::param::InvalidParam;
+use neurotrack_core::InvalidParam;
 use serde::{Deserialize, Serialize};
 
 /// A controller, by its public name (`dnn-ism`, `c30`, ...).

@@ -6,10 +6,10 @@ use crate::scenario::validate::err;
 use crate::scenario::{ChannelCfg, ReferenceCfg, Scenario};
 use crate::spline::{RefPath, WaypointSpline};
 use nalgebra::{Vector2, Vector3};
-use neurotrack_core::disturbance::{Disturbance, PiecewiseNoise, Sine, SlipBursts, MAX_SINES};
 use neurotrack_core::prelude::*;
 use neurotrack_core::reference::Curve;
-use neurotrack_core::sim::MeasurementNoise;
+use neurotrack_core::MeasurementNoise;
+use neurotrack_core::{Disturbance, PiecewiseNoise, Sine, SlipBursts, MAX_SINES};
 use std::sync::Arc;
 
 impl Scenario {

@@ -7,7 +7,7 @@
 //! are merged over it (deep merge), so a variation states only what changes.
 
 mod build;
-pub mod field_docs;
+mod field_docs;
 mod presets;
 pub(crate) mod schema;
 pub(crate) mod validate;

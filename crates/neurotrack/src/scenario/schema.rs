@@ -4,7 +4,7 @@ use crate::controllers::dnn_ism::DnnIsmCfg;
 use crate::controllers::{param_error, ControllerKind};
 use crate::error::Result;
 use neurotrack_core::controllers::{ApproxLin, Fosm, Kanayama, Maghenem, SuperTwisting};
-use neurotrack_core::param::InvalidParam;
+use neurotrack_core::InvalidParam;
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the LMI design: inequality (15) and Theorem 2.
