@@ -1,62 +1,6 @@
 //! A control loop for a robot program that calls the controller at its own rate.
 //!
-//! [`Simulator`](crate::sim::Simulator) owns the plant. On a robot the plant is the real robot:
-//! the program measures the pose, evaluates its reference and asks for the next command.
-//! [`ControlLoop`] wraps any [`Controller`] for that use:
-//!
-//! ```
-//! use neurotrack_core::{ControlLoop, LoopConfig};
-//! use neurotrack_core::prelude::*;
-//! use neurotrack_core::reference::sample;
-//!
-//! let path = Lissajous::paper();
-//! let mut ctl = ControlLoop::new(Maghenem::paper(), LoopConfig::new(1e-3)).unwrap();
-//! let pose = Pose::new(1.01, 0.0, 1.5); // measured
-//! let r = sample(&path, 0.0, path.theta_d0()); // reference at t = 0
-//! let u: Input = ctl.update(0.0, pose, r).unwrap(); // command to apply until the next update
-//! # assert!(u.v.is_finite());
-//! ```
-//!
-//! # Contract
-//!
-//! - **Units.** `t` in s (any origin, strictly increasing between calls); the pose in m, m, rad;
-//!   the [`RefSample`] in m, m, rad, m/s, rad/s. `theta` and `theta_d` are continuous (not
-//!   wrapped) angles on the same branch: the heading error is `e1 = theta_d - theta` (eq. (4)).
-//! - **Rate.** Any rate, fixed or not. Each call advances the controller's internal states
-//!   (identifier, weights, integrals) over `[t_prev, t]` with classical RK4, holding the input
-//!   returned by the previous call (zero-order hold, as the robot applied it). What the states
-//!   see of the measurement and reference within the interval is either the linear interpolation
-//!   between the previous and the current ones ([`MeasurementHold::Linear`], the default) or the
-//!   previous ones held ([`MeasurementHold::Previous`]; too coarse for the paper's
-//!   configuration, see there). An interval longer
-//!   than [`LoopConfig::max_substep`] is split into equal RK4 sub-steps no longer than it. Then
-//!   the controller is sampled at `t` on the new measurement, and the command is returned
-//!   (saturated if [`LoopConfig::saturation`] is set; the saturated value is what is held).
-//! - **The first call** initialises the controller's state at `t` (e.g. the DNN's initial weights,
-//!   the sliding surface's origin) and samples it; nothing is integrated.
-//! - **A missed sample** (a call that comes late) is not an error: the previous command was applied
-//!   for the whole, longer interval, and that is what is integrated, as long as the interval is at
-//!   most [`LoopConfig::max_dt`].
-//! - **Errors leave the state unchanged** (the controller's continuous state, the previous time,
-//!   input and measurement), so the caller can retry with a valid call:
-//!   - `t <= t_prev` (or `t` not finite): [`LoopError::NonMonotonic`];
-//!   - `t - t_prev > max_dt`: [`LoopError::StepTooLarge`]. Integrating the held command over a
-//!     long gap would be meaningless; stop the robot, then either call [`ControlLoop::reset`]
-//!     (the next update re-initialises the controller) or [`ControlLoop::resume_at`] (keep the
-//!     controller's state and continue from the new time without integrating the gap);
-//!   - a non-finite pose or reference: [`LoopError::NonFinite`];
-//!   - a controller fault during the integration or the sample (e.g. the barrier of eq. (14)
-//!     reached): [`LoopError::Controller`]; a diverging state or command:
-//!     [`LoopError::Diverged`]. The controller's diagnostic memory (e.g. the sigmoid pole monitor
-//!     of [`DnnIsm`](crate::controllers::DnnIsm)) may have recorded the failed sample.
-//! - **Real time.** [`ControlLoop::update`] does not allocate, does not block, and costs a bounded
-//!   amount of work: at most `ceil(max_dt / max_substep)` RK4 steps of the controller state.
-//!
-//! With a fixed rate `dt`, stateless controllers ([`Maghenem`](crate::controllers::Maghenem),
-//! [`Kanayama`](crate::controllers::Kanayama)) give exactly the commands of the
-//! [`Simulator`](crate::sim::Simulator) on the same measurements; controllers with states differ
-//! from it by how the measurement is known within the period (the simulator integrates them on
-//! the exact plant trajectory, the loop on the interpolated or held measurements).
+//! The details are in [`ControlLoop`]'s documentation.
 
 use crate::controllers::{Context, Controller, Fault};
 use crate::ode::{rk4_step_staged, OdeState, Stage};
@@ -187,7 +131,65 @@ struct Last<H> {
     hold: H,
 }
 
-/// A controller driven by a robot program: see the [module documentation](self) for the contract.
+/// A control loop for a robot program that calls the controller at its own rate.
+///
+/// [`Simulator`](crate::sim::Simulator) owns the plant. On a robot the plant is the real robot:
+/// the program measures the pose, evaluates its reference and asks for the next command.
+/// [`ControlLoop`] wraps any [`Controller`] for that use:
+///
+/// ```
+/// use neurotrack_core::{ControlLoop, LoopConfig};
+/// use neurotrack_core::prelude::*;
+/// use neurotrack_core::reference::sample;
+///
+/// let path = Lissajous::paper();
+/// let mut ctl = ControlLoop::new(Maghenem::paper(), LoopConfig::new(1e-3)).unwrap();
+/// let pose = Pose::new(1.01, 0.0, 1.5); // measured
+/// let r = sample(&path, 0.0, path.theta_d0()); // reference at t = 0
+/// let u: Input = ctl.update(0.0, pose, r).unwrap(); // command to apply until the next update
+/// # assert!(u.v.is_finite());
+/// ```
+///
+/// # Contract
+///
+/// - **Units.** `t` in s (any origin, strictly increasing between calls); the pose in m, m, rad;
+///   the [`RefSample`] in m, m, rad, m/s, rad/s. `theta` and `theta_d` are continuous (not
+///   wrapped) angles on the same branch: the heading error is `e1 = theta_d - theta` (eq. (4)).
+/// - **Rate.** Any rate, fixed or not. Each call advances the controller's internal states
+///   (identifier, weights, integrals) over `[t_prev, t]` with classical RK4, holding the input
+///   returned by the previous call (zero-order hold, as the robot applied it). What the states
+///   see of the measurement and reference within the interval is either the linear interpolation
+///   between the previous and the current ones ([`MeasurementHold::Linear`], the default) or the
+///   previous ones held ([`MeasurementHold::Previous`]; too coarse for the paper's
+///   configuration, see there). An interval longer
+///   than [`LoopConfig::max_substep`] is split into equal RK4 sub-steps no longer than it. Then
+///   the controller is sampled at `t` on the new measurement, and the command is returned
+///   (saturated if [`LoopConfig::saturation`] is set; the saturated value is what is held).
+/// - **The first call** initialises the controller's state at `t` (e.g. the DNN's initial weights,
+///   the sliding surface's origin) and samples it; nothing is integrated.
+/// - **A missed sample** (a call that comes late) is not an error: the previous command was applied
+///   for the whole, longer interval, and that is what is integrated, as long as the interval is at
+///   most [`LoopConfig::max_dt`].
+/// - **Errors leave the state unchanged** (the controller's continuous state, the previous time,
+///   input and measurement), so the caller can retry with a valid call:
+///   - `t <= t_prev` (or `t` not finite): [`LoopError::NonMonotonic`];
+///   - `t - t_prev > max_dt`: [`LoopError::StepTooLarge`]. Integrating the held command over a
+///     long gap would be meaningless; stop the robot, then either call [`ControlLoop::reset`]
+///     (the next update re-initialises the controller) or [`ControlLoop::resume_at`] (keep the
+///     controller's state and continue from the new time without integrating the gap);
+///   - a non-finite pose or reference: [`LoopError::NonFinite`];
+///   - a controller fault during the integration or the sample (e.g. the barrier of eq. (14)
+///     reached): [`LoopError::Controller`]; a diverging state or command:
+///     [`LoopError::Diverged`]. The controller's diagnostic memory (e.g. the sigmoid pole monitor
+///     of [`DnnIsm`](crate::controllers::DnnIsm)) may have recorded the failed sample.
+/// - **Real time.** [`ControlLoop::update`] does not allocate, does not block, and costs a bounded
+///   amount of work: at most `ceil(max_dt / max_substep)` RK4 steps of the controller state.
+///
+/// With a fixed rate `dt`, stateless controllers ([`Maghenem`](crate::controllers::Maghenem),
+/// [`Kanayama`](crate::controllers::Kanayama)) give exactly the commands of the
+/// [`Simulator`](crate::sim::Simulator) on the same measurements; controllers with states differ
+/// from it by how the measurement is known within the period (the simulator integrates them on
+/// the exact plant trajectory, the loop on the interpolated or held measurements).
 pub struct ControlLoop<C: Controller> {
     controller: C,
     cfg: LoopConfig,
@@ -252,7 +254,7 @@ impl<C: Controller> ControlLoop<C> {
 
     /// Advance the controller's states to `t` and sample it on the measured `pose` and the
     /// reference sample `r`: the command to apply until the next update. See the
-    /// [module documentation](self) for the contract; on error nothing changes.
+    /// [`ControlLoop`] for the contract; on error nothing changes.
     pub fn update(&mut self, t: f64, pose: Pose, r: RefSample) -> Result<Input, LoopError> {
         let finite = [
             pose.x, pose.y, pose.theta, r.x_d, r.y_d, r.theta_d, r.v_d, r.omega_d,

@@ -1,19 +1,21 @@
 //! Tracking metrics of a run, computed online (no stored series), one definition everywhere.
 //!
-//! With `|e|` sampled at every step `t_k` (the true tracking error (4)):
-//! - `rms_e = sqrt(mean |e_k|^2)` and `max_e = max |e_k|` over the samples with `t_k` in the window
-//!   `[t_w, T]`;
-//! - `iae = int_0^T |e| dt`, `ise = int_0^T |e|^2 dt`, `itae = int_0^T t |e| dt` (trapezoidal);
-//! - `effort = int_0^T (v^2 + omega^2) dt` on the applied (zero-order-held) inputs, exact;
-//! - `tv_omega_per_s = sum_k |omega_{k+1} - omega_k| / T` (total variation: chattering);
-//! - `final_e = |e(T)|`.
-//!
-//! A metric that has no sample to be computed from is `NaN` ("not available", written as `null`
-//! by the application), never `0.0`: a run with no samples at all has every metric `NaN`
-//! ([`Metrics::NONE`], also the [`Default`]); `rms_e` and `max_e` are `NaN` when no sample fell in
-//! the window; `tv_omega_per_s` is `NaN` when the samples span no time.
+//! The details are in [`Metrics`]'s documentation.
 
-/// The metrics of one run (`NaN`: not available, see the [module docs](self)).
+/// The metrics of one run, computed online (no stored series), one definition everywhere.
+///
+/// With `|e|` sampled at every step `t_k` (the true tracking error (4)):
+/// - `rms_e = sqrt(mean |e_k|^2)` and `max_e = max |e_k|` over the samples with `t_k` in the window
+///   `[t_w, T]`;
+/// - `iae = int_0^T |e| dt`, `ise = int_0^T |e|^2 dt`, `itae = int_0^T t |e| dt` (trapezoidal);
+/// - `effort = int_0^T (v^2 + omega^2) dt` on the applied (zero-order-held) inputs, exact;
+/// - `tv_omega_per_s = sum_k |omega_{k+1} - omega_k| / T` (total variation: chattering);
+/// - `final_e = |e(T)|`.
+///
+/// A metric that has no sample to be computed from is `NaN` ("not available", written as `null`
+/// by the application), never `0.0`: a run with no samples at all has every metric `NaN`
+/// ([`Metrics::NONE`], also the [`Default`]); `rms_e` and `max_e` are `NaN` when no sample fell in
+/// the window; `tv_omega_per_s` is `NaN` when the samples span no time.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Metrics {
     /// RMS of `|e|` over the window.
@@ -137,7 +139,7 @@ impl MetricsAccumulator {
         self.last_omega = Some(omega);
     }
 
-    /// The metrics so far (`NaN` where not available: see the [module docs](self)).
+    /// The metrics so far (`NaN` where not available: see [`Metrics`]).
     pub fn finish(&self) -> Metrics {
         let Some((t_end, final_e)) = self.last_sample else {
             return Metrics::NONE;

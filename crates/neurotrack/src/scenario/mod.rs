@@ -1,7 +1,7 @@
 //! Scenario files (TOML): the schema (`schema`), the embedded presets and `base` inheritance
 //! (`presets`), validation against the paper's assumptions (`validate`) and construction of
 //! the core objects (`build`). The DNN + ISM section lives with its controller in
-//! [`crate::controllers::dnn_ism`].
+//! `controllers/dnn_ism.rs` and is re-exported here ([`DnnIsmCfg`]).
 //!
 //! A scenario may start with `base = "PRESET"`: the preset is loaded first and the file's tables
 //! are merged over it (deep merge), so a variation states only what changes.
@@ -116,7 +116,7 @@ impl Scenario {
     }
 
     /// The scenario as TOML text with a comment line per field giving its unit and rule
-    /// ([`field_docs`]); it parses back to the same scenario.
+    /// (`scenario/field_docs.rs`); it parses back to the same scenario.
     pub fn to_toml_documented(&self) -> String {
         field_docs::annotate(&self.to_toml())
     }
