@@ -3,9 +3,9 @@
 //! `DnnParams::activations` puts sigma1's entries in bits 0..9 and sigma2's in bits 9..11.
 
 use nalgebra::{Matrix2, Matrix3, Vector3};
-use neurotrack_core::identifier::{DnnParams, DnnState};
-use neurotrack_core::ode::OdeState;
-use neurotrack_core::sigmoid::SigmoidEntry;
+use neurotrack_core::OdeState;
+use neurotrack_core::SigmoidEntry;
+use neurotrack_core::{DnnParams, DnnState};
 use proptest::prelude::*;
 
 proptest! {

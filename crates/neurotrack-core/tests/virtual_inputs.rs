@@ -4,8 +4,8 @@
 
 use nalgebra::{Vector2, Vector3};
 use neurotrack_core::error::{inputs_from_virtual, virtual_inputs};
-use neurotrack_core::plant::Input;
 use neurotrack_core::reference::RefSample;
+use neurotrack_core::Input;
 use proptest::prelude::*;
 
 fn refs(v_d: f64, omega_d: f64) -> RefSample {

@@ -8,7 +8,7 @@
 
 use std::hint::black_box;
 
-use neurotrack::runner::{run, RunOptions};
+use neurotrack::{run, RunOptions};
 use neurotrack::{ControllerKind, RunStatus, Scenario};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
