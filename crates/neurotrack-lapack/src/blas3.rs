@@ -46,20 +46,49 @@ pub fn dgemm(
     if mu == 0 || nu == 0 || (!reads_ab && beta == 1.0) {
         return Ok(());
     }
-    let op_a = |i: usize, l: usize| if ta { a[l + i * ldau] } else { a[i + l * ldau] };
+    // Every entry is `beta C[i, j] + alpha (sum over l = 0, 1, ... of op(A)[i, l] op(B)[l, j])`,
+    // with the products summed in that order from -0.0 (as `Iterator::sum` does), so the result
+    // is the textbook loop's to the last bit whichever of the two loop orders below runs. Both
+    // walk `A` along its contiguous columns: `op(A) = A` as a sum of columns of `A` (axpy form),
+    // `op(A) = A^T` as dot products with the columns of `A`.
     let op_b = |l: usize, j: usize| if tb { b[j + l * ldbu] } else { b[l + j * ldbu] };
+    let mut stack = [0.0f64; 32];
+    let mut heap = Vec::new();
+    let dots: &mut [f64] = if mu <= stack.len() {
+        &mut stack[..mu]
+    } else {
+        heap.resize(mu, 0.0);
+        &mut heap
+    };
     for j in 0..nu {
-        for i in 0..mu {
-            let mut acc = if beta == 0.0 {
-                0.0
-            } else {
-                beta * c[i + j * ldcu]
-            };
-            if reads_ab {
-                let dot: f64 = (0..ku).map(|l| op_a(i, l) * op_b(l, j)).sum();
-                acc += alpha * dot;
+        dots.fill(-0.0);
+        if reads_ab && !ta {
+            for l in 0..ku {
+                let blj = op_b(l, j);
+                let col = &a[l * ldau..l * ldau + mu];
+                for (d, x) in dots.iter_mut().zip(col) {
+                    *d += x * blj;
+                }
             }
-            c[i + j * ldcu] = acc;
+        } else if reads_ab {
+            for (i, d) in dots.iter_mut().enumerate() {
+                let col = &a[i * ldau..i * ldau + ku];
+                *d = if tb {
+                    let bj = b[j..].iter().step_by(ldbu);
+                    col.iter().zip(bj).map(|(x, y)| x * y).sum()
+                } else {
+                    let bj = &b[j * ldbu..j * ldbu + ku];
+                    col.iter().zip(bj).map(|(x, y)| x * y).sum()
+                };
+            }
+        }
+        let cj = &mut c[j * ldcu..j * ldcu + mu];
+        for (cij, d) in cj.iter_mut().zip(dots.iter()) {
+            let mut acc = if beta == 0.0 { 0.0 } else { beta * *cij };
+            if reads_ab {
+                acc += alpha * d;
+            }
+            *cij = acc;
         }
     }
     Ok(())

@@ -118,6 +118,21 @@ pub(crate) fn compute(args: &Args, a: &[f64]) -> Result<(Vec<f64>, Option<DMatri
     if !full.iter().all(|v| v.is_finite()) {
         return Err(1);
     }
+    if !args.wantz {
+        // Eigenvalues only (Clarabel's step length, every interior-point iteration): the same
+        // tridiagonalisation and QR steps as `SymmetricEigen::try_new` without accumulating the
+        // eigenvectors, hence the same eigenvalues at about half the cost. nalgebra's
+        // eigenvalue-only path has no iteration bound; on the finite input checked above, the
+        // implicit symmetric QR with Wilkinson's shift converges (Wilkinson 1968).
+        let mut w: Vec<f64> = full.symmetric_eigenvalues().iter().copied().collect();
+        w.sort_by(f64::total_cmp);
+        let w = match args.range {
+            Range::All => w,
+            Range::Values(vl, vu) => w.into_iter().filter(|&v| v > vl && v <= vu).collect(),
+            Range::Indices(il, iu) => w[il - 1..iu].to_vec(),
+        };
+        return Ok((w, None));
+    }
     let eig = SymmetricEigen::try_new(full, f64::EPSILON, 1000 + 100 * n).ok_or(1)?;
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
