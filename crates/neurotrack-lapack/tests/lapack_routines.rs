@@ -199,7 +199,7 @@ fn syevr_ranges_select_by_index_and_value() {
     let eigs = [-3.0, -1.0, 0.5, 2.0, 4.0, 7.0];
     let s = rng.symmetric_with_spectrum(&eigs);
     let n = 6;
-    let run = |range: u8, vl: f64, vu: f64, il: i32, iu: i32| {
+    let run_with = |jobz: u8, range: u8, vl: f64, vu: f64, il: i32, iu: i32| {
         let mut a = stored(&s, b'L', n);
         let (mut m, mut info) = (0, 0);
         let mut w = vec![0.0; n];
@@ -209,7 +209,7 @@ fn syevr_ranges_select_by_index_and_value() {
         let mut iwork = vec![0; 10 * n];
         unsafe {
             lapack::dsyevr(
-                b'V',
+                jobz,
                 range,
                 b'L',
                 n as i32,
@@ -235,6 +235,7 @@ fn syevr_ranges_select_by_index_and_value() {
         assert_eq!(info, 0);
         (w[..m as usize].to_vec(), z)
     };
+    let run = |range: u8, vl: f64, vu: f64, il: i32, iu: i32| run_with(b'V', range, vl, vu, il, iu);
     let (w, z) = run(b'I', 0.0, 0.0, 2, 4);
     assert_eq!(w.len(), 3);
     for (x, y) in w.iter().zip(&eigs[1..4]) {
@@ -249,6 +250,16 @@ fn syevr_ranges_select_by_index_and_value() {
     }
     let (w, _) = run(b'V', 0.0, 4.5, 0, 0);
     assert_eq!(w.len(), 3, "(0, 4.5] holds 0.5, 2 and 4: {w:?}");
+    // Eigenvalues only (`jobz = 'N'`, a separate path): the same selections, the same values.
+    for (range, vl, vu, il, iu) in [
+        (b'I', 0.0, 0.0, 2, 4),
+        (b'V', 0.0, 4.5, 0, 0),
+        (b'A', 0.0, 0.0, 0, 0),
+    ] {
+        let (wv, _) = run(range, vl, vu, il, iu);
+        let (wn, _) = run_with(b'N', range, vl, vu, il, iu);
+        assert_eq!(wn, wv, "range {}", range as char);
+    }
 }
 
 #[test]
