@@ -10,8 +10,11 @@
 # (wall) built the release CLI with `cargo build -p neurotrack-cli` (now the test step's binary,
 # a no-op after it), about 9 min maturin's build of the extension (its feature resolution for
 # `-p neurotrack-py` differs from the test step's, so the library crates are compiled again)
-# and 85 s pytest (45 tests, 1 skipped without pandas). Within the 6-minute budget only on an
-# unloaded machine; not yet measured on one.
+# and 85 s pytest (45 tests, 1 skipped without pandas). Since then the workspace hack
+# (crates/neurotrack-workspace-hack, checked by .ci/features.sh) gives `-p neurotrack-py` the test
+# step's features: `cargo +nightly build --release -p neurotrack-py --lib --unit-graph` after the
+# test step's units has 15 units left to compile (pyo3, numpy, ndarray and the extension; was 29,
+# with Clarabel and the library crates). Not yet timed again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

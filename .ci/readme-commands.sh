@@ -13,7 +13,10 @@
 #   20 samples and duration = 10 s.
 # - `cargo install` installs into a temporary root (CARGO_INSTALL_ROOT), which comes first on the
 #   PATH, so that the `neurotrack` commands use the binary just installed and nothing outside
-#   the clone is changed. CARGO_TARGET_DIR=target lets it reuse the release build.
+#   the clone is changed. CARGO_TARGET_DIR (target/ unless already set) lets it reuse the release
+#   build: every build shares one feature set of the dependencies (.ci/features.sh), so after the
+#   tests step `cargo install`, `cargo run` and the examples compile nothing but the binaries'
+#   links, and the benches only the workspace's crates in the bench profile.
 # - Two commands are the CI's own steps and are not run twice: `cargo test --workspace --release`
 #   (step "tests") and `cargo build -p neurotrack-core --no-default-features` (step "no_std core").
 # Output folders that the commands create (out/, paper-out/, compare-out/) are removed at the end
@@ -41,7 +44,7 @@ cleanup() {
 trap cleanup EXIT
 
 export CARGO_INSTALL_ROOT=$tmp/root
-export CARGO_TARGET_DIR=$repo/target
+export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$repo/target}
 export PATH=$CARGO_INSTALL_ROOT/bin:$PATH
 
 # The shortened robustness study.
