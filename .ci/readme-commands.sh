@@ -22,12 +22,15 @@
 # Output folders that the commands create (out/, paper-out/, compare-out/) are removed at the end
 # unless they existed before.
 #
-# Run so far (2026-12-16, not yet end to end): its 13 `neurotrack` commands, with the default
-# release binary on the PATH, pass in 40 s (0-10 s each, load average 15 on 2 cores). The cargo
-# commands (install, run, examples, benches) have not yet been run by it, so it is not yet a step
-# of .ci/run.
-# Budget: 5 minutes on 2 cores after the tests step (the benches' workspace crates are compiled
-# once in the bench profile; dependencies are shared with the release build).
+# Run end to end on 2026-12-16 on main (89caab1, before the workspace hack), after `cargo build
+# --workspace --release`, 2 cores shared with other helpers' builds (load average 7-16): 21
+# commands passed, 9 skipped, none failed, in 27 min 31 s wall (10 min 41 s user). Most of it
+# was compiling again what the release build had compiled with other features: cargo install
+# 245 s, the control_loop example 545 s, bench steps 509 s, bench lmi 259 s (bench sweep 65 s);
+# the 13 `neurotrack` commands, `cargo build --release` and `cargo run -- paper` took 0-9 s each. With the hack,
+# .ci/units.py counts 5 units left to compile in this step after the tests step (96 before).
+# Budget: 5 minutes on 2 cores after the tests step (only the bench and example targets and the
+# binary's links are compiled; the bench profile is the release profile).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 repo=$PWD
