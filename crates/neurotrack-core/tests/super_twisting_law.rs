@@ -84,8 +84,22 @@ fn sign_is_zero_on_the_surface() {
     // s1 = e2 = 0, s2 = e1 + 2 e3 = -0.5 + 0.5 = 0 (exact in binary).
     let cx = ctx(Vector3::new(-0.5, 0.0, 0.25), 1.0, 0.3);
     let z = Vector2::new(0.1, -0.2);
-    let (_, hold) = c.sample(&cx, &z).unwrap();
+    let (u, hold) = c.sample(&cx, &z).unwrap();
     assert_eq!(hold, Vector2::zeros());
+    // u_st(0, z) = z: the inputs are finite and realise tau = (k3 (omega_d e2 - v_d sin e1) + z2,
+    // -omega_d e3 + z1).
+    let tau1 = 2.0 * (0.3 * 0.0 - 1.0 * (-0.5f64).sin()) + z[1];
+    let tau2 = -0.3 * 0.25 + z[0];
+    assert!(
+        close(0.3 - u.omega, tau1),
+        "tau1 {} vs {tau1}",
+        0.3 - u.omega
+    );
+    assert!(
+        close((-0.5f64).cos() - u.v, tau2),
+        "tau2 {} vs {tau2}",
+        (-0.5f64).cos() - u.v
+    );
     let u = Input { v: 1.0, omega: 0.3 };
     assert_eq!(c.rate(&cx, &z, &hold, &u).unwrap(), Vector2::zeros());
     // Off the surface on each side, the sign is +1 or -1.
