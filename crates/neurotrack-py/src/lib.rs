@@ -13,7 +13,7 @@ use neurotrack_core::reference::RefSample;
 use neurotrack_core::Pose;
 use neurotrack_core::{LoopConfig, LoopError, MeasurementHold};
 use numpy::PyArray1;
-use pyo3::exceptions::{PyOSError, PyTypeError};
+use pyo3::exceptions::{PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::io::{Read, Write};
@@ -121,13 +121,25 @@ where
     read.set_nonblocking(true).map_err(io)?;
     write.set_nonblocking(true).map_err(io)?;
     let signal = py.import("signal")?;
-    // Not available (e.g. in a sub-interpreter): run without Ctrl-C rather than fail.
-    let Ok(old) = signal
+    // Not available (a ValueError, e.g. in a sub-interpreter): run without Ctrl-C rather than
+    // fail. Any other exception (a KeyboardInterrupt raised by a signal handler that ran just
+    // now) is the caller's, and is raised.
+    let old = match signal
         .call_method1("set_wakeup_fd", (write.as_raw_fd(),))
         .and_then(|o| o.extract::<i64>())
-    else {
-        return py.detach(|| work(&NoCancel)).map_err(|e| lib_err(py, e));
+    {
+        Ok(old) => old,
+        Err(e) if e.is_instance_of::<PyValueError>(py) => {
+            return py.detach(|| work(&NoCancel)).map_err(|e| lib_err(py, e));
+        }
+        Err(e) => return Err(e),
     };
+    // A signal that arrived before the wakeup fd was ours went to the previous one (or nowhere):
+    // run its Python handler now (Ctrl-C: KeyboardInterrupt, before any work is done).
+    if let Err(e) = py.check_signals() {
+        signal.call_method1("set_wakeup_fd", (old,))?;
+        return Err(e);
+    }
     let watch = SignalWatch {
         read,
         interrupted: AtomicBool::new(false),
