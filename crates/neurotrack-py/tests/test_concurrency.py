@@ -157,6 +157,11 @@ CTRL_C = textwrap.dedent(
     # grid of min(dt, 10 ms) (about 4e6 cheap evaluations here, a fraction of a second idle) and
     # is not cancellable, in the CLI either: the latency is measured from the signal.
     scn.update({"duration": 4000.0, "dt": 0.002})
+    # Python turns SIGINT into KeyboardInterrupt only if SIGINT was not ignored when it started;
+    # a test runner started in the background by a non-interactive shell (`cmd &`, nohup) passes
+    # SIGINT on ignored. Install the handler an interactive Python has, so that the test checks
+    # neurotrack's cancellation and not how the runner was started.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     sent = []
     def interrupt():
         sent.append(time.perf_counter())
