@@ -250,7 +250,9 @@ fn syevr_ranges_select_by_index_and_value() {
     }
     let (w, _) = run(b'V', 0.0, 4.5, 0, 0);
     assert_eq!(w.len(), 3, "(0, 4.5] holds 0.5, 2 and 4: {w:?}");
-    // Eigenvalues only (`jobz = 'N'`, a separate path): the same selections, the same values.
+    // Eigenvalues only (`jobz = 'N'`, a separate path): the same selections, the same values to
+    // round-off (reference LAPACK and OpenBLAS take another algorithm for 'N', dsterf, so the
+    // last bits may differ; the Rust provider's 'N' path happens to be bit-identical).
     for (range, vl, vu, il, iu) in [
         (b'I', 0.0, 0.0, 2, 4),
         (b'V', 0.0, 4.5, 0, 0),
@@ -258,7 +260,10 @@ fn syevr_ranges_select_by_index_and_value() {
     ] {
         let (wv, _) = run(range, vl, vu, il, iu);
         let (wn, _) = run_with(b'N', range, vl, vu, il, iu);
-        assert_eq!(wn, wv, "range {}", range as char);
+        assert_eq!(wn.len(), wv.len(), "range {}", range as char);
+        for (x, y) in wn.iter().zip(&wv) {
+            assert!((x - y).abs() < 1e-12, "range {}: {x} vs {y}", range as char);
+        }
     }
 }
 
