@@ -11,8 +11,9 @@
 # methods and trait impls are not listed: `cargo public-api` (crates.io, needs nightly) lists
 # them too and is the finer tool when it is installed.
 #
-# NOT a CI step: CI's 30-minute budget is nearly used, and the list is reviewed by hand when a
-# change touches a crate's public surface. Takes about 2 minutes (one `cargo doc`).
+# A step of .ci/run since session 5 (the list had gone stale once: `run_into` and `SeriesSink`
+# were added without it). Budget: 1 minute; it takes about 10 s after .ci/doc.sh (one
+# `cargo doc --no-deps` of three crates).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -77,8 +77,8 @@ pub mod prelude {
     pub use crate::control_loop::{ControlLoop, LoopConfig, LoopError, MeasurementHold};
     pub use crate::controllers::{
         ApproxLin, ApproxLinGains, Context, Controller, Diagnostics, DnnIsm, DnnIsmBuilder,
-        DnnIsmOptions, Fault, Fosm, Kanayama, Maghenem, Reading, StatelessLaw, SuperTwisting,
-        SwitchLaw,
+        DnnIsmOptions, Fault, Fosm, Kanayama, Maghenem, NominalSign, Reading, StatelessLaw,
+        SuperTwisting, SwitchLaw,
     };
     pub use crate::disturbance::Disturbance;
     pub use crate::identifier::{DnnParams, WeightMode};

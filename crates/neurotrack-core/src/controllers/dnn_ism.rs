@@ -56,9 +56,38 @@ pub struct DnnIsmOptions {
     /// Feed back the measured `e` in (19) instead of `e_hat`.
     pub nominal_on_measured: bool,
     /// Sign of the nominal feedback: `u0 = sign K x` (`+1` as printed).
-    pub nominal_sign: f64,
+    pub nominal_sign: NominalSign,
     /// The switching law of (20).
     pub switch: SwitchLaw,
+}
+
+/// The sign of the nominal feedback (19): `u0 = K x` as printed, or `u0 = -K x` (the working
+/// reading, [`nominal_control_working`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NominalSign {
+    /// `u0 = K x`, eq. (19) as printed.
+    Plus,
+    /// `u0 = -K x`.
+    Minus,
+}
+
+impl NominalSign {
+    /// `u` with this sign (`-u` exactly for [`NominalSign::Minus`]).
+    #[inline]
+    pub fn apply(self, u: Vector2<f64>) -> Vector2<f64> {
+        match self {
+            NominalSign::Plus => u,
+            NominalSign::Minus => -u,
+        }
+    }
+
+    /// The sign as the number `+1` or `-1` (the TOML field `nominal_sign`).
+    pub fn as_f64(self) -> f64 {
+        match self {
+            NominalSign::Plus => 1.0,
+            NominalSign::Minus => -1.0,
+        }
+    }
 }
 
 impl SwitchLaw {
@@ -158,13 +187,13 @@ impl Reading {
             Reading::AsPrinted => DnnIsmOptions {
                 surface_on_measured: false,
                 nominal_on_measured: false,
-                nominal_sign: 1.0,
+                nominal_sign: NominalSign::Plus,
                 switch: SwitchLaw::Unit,
             },
             Reading::Working => DnnIsmOptions {
                 surface_on_measured: true,
                 nominal_on_measured: true,
-                nominal_sign: -1.0,
+                nominal_sign: NominalSign::Minus,
                 switch: SwitchLaw::Unit,
             },
         }
@@ -394,7 +423,7 @@ impl Controller for DnnIsm {
             x.id.e_hat
         };
         // (19) with the reading's sign (`+1` as printed, `-1` for `nominal_control_working`).
-        let u0 = nominal_control(&self.k, &xn) * self.opts.nominal_sign;
+        let u0 = self.opts.nominal_sign.apply(nominal_control(&self.k, &xn));
         let phi2 = phi2(&x.id.w1, &x.id.w2, &act.s1, &act.s2, &x.id.e_hat);
         let u1 = robust_control(&phi2, &s, self.rho, self.opts.switch);
         // (9)

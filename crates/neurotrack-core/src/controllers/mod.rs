@@ -18,7 +18,8 @@ pub use approx_lin::{ApproxLin, ApproxLinGains};
 pub use c30::Maghenem;
 pub use dnn_ism::{
     nominal_control, nominal_control_working, phi1, phi2, robust_control, sliding_integrand,
-    sliding_variable, DnnIsm, DnnIsmBuilder, DnnIsmOptions, DnnIsmState, Reading, SwitchLaw,
+    sliding_variable, DnnIsm, DnnIsmBuilder, DnnIsmOptions, DnnIsmState, NominalSign, Reading,
+    SwitchLaw,
 };
 pub use fosm::{sat, Fosm};
 pub use kanayama::Kanayama;

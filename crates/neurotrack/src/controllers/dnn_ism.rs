@@ -409,7 +409,12 @@ impl Scenario {
             opts.nominal_on_measured = v;
         }
         if let Some(v) = c.nominal_sign {
-            opts.nominal_sign = v;
+            // Checked above: 1 or -1.
+            opts.nominal_sign = if v > 0.0 {
+                NominalSign::Plus
+            } else {
+                NominalSign::Minus
+            };
         }
         if c.switch == SwitchCfg::BoundaryLayer || kind == ControllerKind::DnnIsmBl {
             opts.switch = SwitchLaw::BoundaryLayer { eps: c.eps };
