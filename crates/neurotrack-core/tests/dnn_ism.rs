@@ -622,3 +622,30 @@ fn diagnostics_report_the_sample() {
     assert_eq!(d.min_abs_den, id.activations(&e).min_abs_den);
     assert!(d.s_norm.is_finite() && d.s_norm >= 0.0, "{}", d.s_norm);
 }
+
+// The inputs (6) of a sample are refused when either component is not finite, not only when
+// both are: `omega = omega_d - tau_1` with an infinite `omega_d` and a finite `v`, and the
+// reverse through `v = v_d cos e1 - tau_2`.
+#[test]
+fn one_non_finite_input_component_is_refused() {
+    let mut ctl = pure_ism(1.0, SwitchLaw::Unit);
+    let e = Vector3::new(0.02, -0.01, 0.015);
+    let x = ctl.init(&ctx(0.0, e)).unwrap();
+    let mut good = ctx(0.001, e);
+    good.r = moving();
+    assert!(ctl.sample(&good, &x).is_ok());
+    for (v_d, omega_d) in [
+        (0.31, f64::INFINITY),
+        (f64::INFINITY, -0.47),
+        (0.31, f64::NAN),
+    ] {
+        let mut bad = good;
+        bad.r.v_d = v_d;
+        bad.r.omega_d = omega_d;
+        let got = ctl.sample(&bad, &x);
+        assert!(
+            matches!(got, Err(Fault::NonFinite)),
+            "v_d = {v_d}, omega_d = {omega_d}: {got:?}"
+        );
+    }
+}
