@@ -19,6 +19,7 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::io::{Read, Write};
 use std::os::fd::{AsRawFd, FromRawFd};
 use std::os::unix::net::UnixStream;
+use std::panic::AssertUnwindSafe;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
@@ -137,7 +138,7 @@ where
     // A signal that arrived before the wakeup fd was ours went to the previous one (or nowhere):
     // run its Python handler now (Ctrl-C: KeyboardInterrupt, before any work is done).
     if let Err(e) = py.check_signals() {
-        signal.call_method1("set_wakeup_fd", (old,))?;
+        restore_wakeup_fd(&signal, old, write)?;
         return Err(e);
     }
     let watch = SignalWatch {
@@ -145,20 +146,38 @@ where
         interrupted: AtomicBool::new(false),
         seen: Mutex::new(Vec::new()),
     };
-    let out = py.detach(|| work(&watch));
-    signal.call_method1("set_wakeup_fd", (old,))?;
+    // A panic of the work (caught by PyO3 as a PanicException) must not skip the restore below.
+    let out = std::panic::catch_unwind(AssertUnwindSafe(|| py.detach(|| work(&watch))));
+    let restored = restore_wakeup_fd(&signal, old, write);
+    let out = out.unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+    restored?;
     // Signals that arrived after the last poll are still in the socket.
     watch.cancelled();
     let seen = watch.seen.into_inner().unwrap_or_default();
     if old >= 0 && !seen.is_empty() {
-        // SAFETY: `old` is the open descriptor Python had installed (it stays open: it is
-        // borrowed, not owned, by the ManuallyDrop).
+        // SAFETY: `old` is the descriptor that `set_wakeup_fd` returned as installed and that
+        // Python's own C handler writes to after the restore above; it is borrowed, never
+        // closed (ManuallyDrop). If its owner has closed it meanwhile, the write fails (EBADF)
+        // or reaches the descriptor that reuses the number, as Python's handler itself would.
         let mut prev = std::mem::ManuallyDrop::new(unsafe { UnixStream::from_raw_fd(old as i32) });
         let _ = prev.write(&seen);
     }
     // Run the Python handlers of the signals received (Ctrl-C: KeyboardInterrupt).
     py.check_signals()?;
     out.map_err(|e| lib_err(py, e))
+}
+
+/// Give Python back the wakeup fd `old` it had before [`detach_cancellable`] installed `write`.
+/// If that fails, `write` (still Python's wakeup fd) is leaked, not closed: Python's C signal
+/// handler must never write to a closed descriptor, or to whatever later reuses its number.
+fn restore_wakeup_fd(signal: &Bound<'_, PyModule>, old: i64, write: UnixStream) -> PyResult<()> {
+    match signal.call_method1("set_wakeup_fd", (old,)) {
+        Ok(_) => Ok(()),
+        Err(e) => {
+            std::mem::forget(write);
+            Err(e)
+        }
+    }
 }
 
 /// A Python value as a TOML value (bool, int, float, str, list/tuple, dict).

@@ -158,8 +158,8 @@ CTRL_C = textwrap.dedent(
     # is not cancellable, in the CLI either: the latency is measured from the signal.
     scn.update({"duration": 4000.0, "dt": 0.002})
     # Python turns SIGINT into KeyboardInterrupt only if SIGINT was not ignored when it started;
-    # a test runner started in the background by a non-interactive shell (`cmd &`, nohup) passes
-    # SIGINT on ignored. Install the handler an interactive Python has, so that the test checks
+    # a test runner started in the background by a non-interactive shell (`cmd &`) passes SIGINT
+    # on ignored. Install the handler an interactive Python has, so that the test checks
     # neurotrack's cancellation and not how the runner was started.
     signal.signal(signal.SIGINT, signal.default_int_handler)
     sent = []
@@ -201,3 +201,35 @@ def test_ctrl_c_cancels_a_run_and_a_sweep():
         assert "interrupted after" in proc.stdout
         after = float(proc.stdout.split()[-1])
         assert after < 5.0, (what, after, time.perf_counter() - t0)
+
+
+def test_a_run_gives_back_the_wakeup_fd_and_forwards_the_signals_it_saw():
+    # While simulating, the run installs its own signal wakeup fd (to see Ctrl-C without the
+    # GIL). Afterwards Python's previous one (asyncio's, say) must be installed again and must
+    # have received the signal numbers of the signals that arrived meanwhile.
+    import os
+    import signal
+    import socket
+
+    ours_r, ours_w = socket.socketpair()
+    ours_r.setblocking(False)
+    ours_w.setblocking(False)
+    seen = []
+    prev_handler = signal.signal(signal.SIGUSR1, lambda num, frame: seen.append(num))
+    prev_fd = signal.set_wakeup_fd(ours_w.fileno())
+    try:
+        scn = nt.Scenario.preset("paper")
+        scn.update({"duration": 200.0})
+        timer = threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGUSR1))
+        timer.start()
+        # dnn-ism, 2e5 steps: about 1.3 s on an idle core, so the signal arrives during the run.
+        nt.run(scn, controller="dnn-ism", series=False)
+        timer.join()
+        assert signal.set_wakeup_fd(-1) == ours_w.fileno()
+        assert seen == [signal.SIGUSR1]
+        assert ours_r.recv(16) == bytes([signal.SIGUSR1])
+    finally:
+        signal.set_wakeup_fd(prev_fd)
+        signal.signal(signal.SIGUSR1, prev_handler)
+        ours_r.close()
+        ours_w.close()
