@@ -42,6 +42,11 @@ for i in range(n):
         if not m or (m.group(3) and not m.group(3).startswith("proc-macro") and "/" in m.group(3)):
             continue  # a workspace crate (a path): its own features are the build's choice
         feats[m.group(1)].setdefault(label, set()).add(m.group(4))
+# A change of `cargo tree`'s output format must fail this step, not make it pass on nothing.
+for i in range(n):
+    label = open(f"{work}/{i}.label").read().strip()
+    if not any(label in by for by in feats.values()):
+        sys.exit(f"FAIL: no dependency parsed from the cargo tree of '{label}' (format changed?)")
 bad = 0
 for pkg, by in sorted(feats.items()):
     variants = set().union(*by.values())
