@@ -26,6 +26,11 @@ FOREIGN='openblas|lapack|libblas|blas\.so|gfortran|quadmath|mkl|flexiblas'
 # compile most of the workspace again (6 min on 2 loaded cores).
 cargo test --workspace --release --no-run -q
 
+# Debian's and Ubuntu's python3 ship `venv` without ensurepip (package python3-venv).
+if ! python3 -c 'import ensurepip' 2>/dev/null; then
+  apt-get update -qq && apt-get install -y -qq python3-venv >/dev/null
+fi
+
 venv=$(mktemp -d)/venv
 trap 'rm -rf "$(dirname "$venv")"' EXIT
 python3 -m venv "$venv"
@@ -44,18 +49,21 @@ fi
 # The default build is BLAS-free: so is the extension. And it is an extension module (maturin sets
 # PYO3_BUILD_EXTENSION_MODULE): it takes Python's symbols from the interpreter, not libpython.
 so=$("$venv/bin/python" -c 'import neurotrack._native as m; print(m.__file__)')
-if ldd "$so" | grep -Eiq "$FOREIGN"; then
+# ldd's output in a variable, then grep: `ldd | grep -q` under pipefail can read as "no match"
+# when grep exits early and ldd gets SIGPIPE.
+libs=$(ldd "$so")
+if grep -Eiq "$FOREIGN" <<<"$libs"; then
   echo "FAIL: $so links a BLAS/LAPACK/Fortran library:" >&2
-  ldd "$so" >&2
+  echo "$libs" >&2
   exit 1
 fi
-if ldd "$so" | grep -Eiq 'libpython'; then
+if grep -Eiq 'libpython' <<<"$libs"; then
   echo "FAIL: $so links libpython (not built as an extension module):" >&2
-  ldd "$so" >&2
+  echo "$libs" >&2
   exit 1
 fi
 echo "$so links no BLAS/LAPACK/Fortran library and no libpython:"
-ldd "$so"
+echo "$libs"
 
 # pytest exits 5 when it collected no test: that must fail this step too (set -e).
 NEUROTRACK_CLI="$PWD/target/release/neurotrack" \
