@@ -107,8 +107,10 @@ pub(crate) fn check(
 }
 
 /// The selected eigenvalues (ascending) and, with `jobz = 'V'`, their orthonormal eigenvectors
-/// as the columns of an `n x m` matrix. `Err(1)` when `A` is not finite or the QR iteration does
-/// not converge (LAPACK's "internal error", `info > 0`).
+/// as the columns of an `n x m` matrix. `Err(1)` when `A` is not finite or, with `jobz = 'V'`, the QR
+/// iteration does not converge within `1000 + 100 n` iterations (LAPACK's "internal error",
+/// `info > 0`). With `jobz = 'N'` the iteration has no bound (nalgebra's eigenvalue-only path
+/// takes none; on finite input it converges).
 pub(crate) fn compute(args: &Args, a: &[f64]) -> Result<(Vec<f64>, Option<DMatrix<f64>>), i32> {
     let n = args.n;
     if n == 0 {
@@ -187,7 +189,7 @@ pub(crate) fn write_out(
 ///   sizes (`max(1, 26 n)`, `max(1, 10 n)`) and nothing else is computed.
 /// * `abstol` is accepted and ignored (the result is accurate to machine precision).
 /// * `info`: 0 on success, `-i` for an invalid `i`-th argument (including too short a slice),
-///   1 when `A` is not finite or the iteration does not converge.
+///   1 when `A` is not finite or (with `jobz = 'V'`) the iteration does not converge.
 ///
 /// `a` is left unchanged (LAPACK destroys it; callers must not rely on either).
 #[allow(clippy::too_many_arguments)]

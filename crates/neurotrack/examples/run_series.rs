@@ -1,4 +1,4 @@
-//! `n` paper runs through [`neurotrack::runner::run`] with the series kept in memory, as
+//! `n` paper runs through [`neurotrack::run`] with the series kept in memory, as
 //! criterion's `run/<controller>/series` does, for instruction counts (callgrind) against the
 //! Python package's `neurotrack.run` (docs/performance.md, "The Python package").
 //!
