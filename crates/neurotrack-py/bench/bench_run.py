@@ -2,13 +2,13 @@
 
     python crates/neurotrack-py/bench/bench_run.py            # both measurements
     python crates/neurotrack-py/bench/bench_run.py run        # neurotrack.run per controller
-    python crates/neurotrack-py/bench/bench_run.py threads    # 1 vs 2 threads
+    python crates/neurotrack-py/bench/bench_run.py threads [n] # 1 vs 2 threads, n runs (32)
     python crates/neurotrack-py/bench/bench_run.py faults     # page faults and system time
     python crates/neurotrack-py/bench/bench_run.py count dnn-ism 2   # for callgrind
 
 `run`: the median (and min) of `neurotrack.run(paper, controller)` over 10 repeats with timeit,
 series kept, to compare with criterion's `run/<controller>/series` of
-`cargo bench -p neurotrack --bench steps`. `threads`: 8 paper runs of dnn-ism, one after the
+`cargo bench -p neurotrack --bench steps`. `threads`: n (default 32) paper runs of dnn-ism, one after the
 other and on a ThreadPoolExecutor with 2 workers; the speed-up is the ratio of the wall times.
 `faults`: minor page faults and system time per dnn-ism run (getrusage), on the main thread, on
 one worker thread and on two, with and without the series.
@@ -62,7 +62,10 @@ if "run" in what:
               f"min {min(ts) * 1e3:.1f} ms (10 runs)")
 
 if "threads" in what:
-    n = 8
+    # 32 runs a phase (about 4 s on one thread): with 8 (about 1 s) the ratio of two short wall
+    # times scattered from 1.3x to 2.2x on an idle machine (docs/performance.md).
+    i = what.index("threads")
+    n = int(what[i + 1]) if len(what) > i + 1 and what[i + 1].isdigit() else 32
     nt.run(scn, controller="dnn-ism")
     for rep in range(3):
         t0 = time.perf_counter()
