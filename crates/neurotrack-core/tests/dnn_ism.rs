@@ -51,8 +51,8 @@ use neurotrack_core::controllers::{
 use neurotrack_core::error::virtual_inputs;
 use neurotrack_core::paper;
 use neurotrack_core::prelude::*;
-use neurotrack_core::DnnState;
 use neurotrack_core::{rk4_step, OdeState};
+use neurotrack_core::{DenominatorMonitor, DnnState};
 
 const DT: f64 = 1e-3;
 /// `f(t) = (A1 sin 3t + B1, A2 cos t + B2)`.
@@ -483,34 +483,42 @@ fn barrier_is_enforced_only_while_learning() {
 
 // The pole monitor: the smallest |denominator| over the samples, and the number of entries whose
 // denominator changed sign between consecutive samples (popcount of the masks' XOR).
-#[test]
-fn monitor_counts_denominator_sign_changes() {
-    let id = DnnParams::paper();
+/// A point on a fixed ray where some sigmoid denominator has the other sign than at `e = 0`, and
+/// the number of entries whose sign differs there.
+fn sign_flip_point(id: &DnnParams) -> (Vector3<f64>, u64) {
     let base = id.activations(&Vector3::zeros());
-    // Walk along a ray until some denominator has the other sign than at 0.
     let dir = Vector3::new(-1.0, -0.5, -0.8).normalize();
     let far = (1..2000)
         .map(|k| dir * (k as f64 * 0.005))
         .find(|e| id.activations(e).negative != base.negative)
         .expect("a sign change along the ray");
-    let act_far = id.activations(&far);
-    let flips = u64::from((base.negative ^ act_far.negative).count_ones());
+    let flips = u64::from((base.negative ^ id.activations(&far).negative).count_ones());
     assert!(flips > 0);
-    let mut ctl = DnnIsm::builder(
-        DnnParams {
-            weights: WeightMode::Off,
-            ..id
-        },
-        1.0,
-    )
-    .build();
+    (far, flips)
+}
+
+/// The pole monitor after one sample per ms along `path`, with the weights off.
+fn monitor_after(id: DnnParams, path: &[Vector3<f64>]) -> DenominatorMonitor {
+    let off = DnnParams {
+        weights: WeightMode::Off,
+        ..id
+    };
+    let mut ctl = DnnIsm::builder(off, 1.0).build();
     let x = ctl.init(&ctx(0.0, Vector3::zeros())).unwrap();
-    for (k, e) in [Vector3::zeros(), far, Vector3::zeros()].iter().enumerate() {
+    for (k, e) in path.iter().enumerate() {
         ctl.sample(&ctx(k as f64 * 1e-3, *e), &x).unwrap();
     }
-    let m = ctl.monitor();
+    ctl.monitor()
+}
+
+#[test]
+fn monitor_counts_denominator_sign_changes() {
+    let id = DnnParams::paper();
+    let (far, flips) = sign_flip_point(&id);
+    let m = monitor_after(id, &[Vector3::zeros(), far, Vector3::zeros()]);
     assert_eq!(m.sign_changes, 2 * flips);
-    assert_eq!(m.min_abs, base.min_abs_den.min(act_far.min_abs_den));
+    let min_abs = |e: &Vector3<f64>| id.activations(e).min_abs_den;
+    assert_eq!(m.min_abs, min_abs(&Vector3::zeros()).min(min_abs(&far)));
 }
 
 // DnnIsmState is a vector space for RK4: axpy, all_finite and max_abs act on every component.
@@ -575,31 +583,10 @@ fn barrier_at_exactly_the_bound_is_crossed() {
 #[test]
 fn monitor_does_not_count_a_repeated_sign_pattern() {
     let id = DnnParams::paper();
-    let base = id.activations(&Vector3::zeros());
-    let dir = Vector3::new(-1.0, -0.5, -0.8).normalize();
-    let far = (1..2000)
-        .map(|k| dir * (k as f64 * 0.005))
-        .find(|e| id.activations(e).negative != base.negative)
-        .expect("a sign change along the ray");
-    let flips = u64::from((base.negative ^ id.activations(&far).negative).count_ones());
-    let off = DnnParams {
-        weights: WeightMode::Off,
-        ..id
-    };
-    let mut ctl = DnnIsm::builder(off, 1.0).build();
-    let x = ctl.init(&ctx(0.0, Vector3::zeros())).unwrap();
-    let path = [
-        Vector3::zeros(),
-        Vector3::zeros(),
-        far,
-        far,
-        far,
-        Vector3::zeros(),
-    ];
-    for (k, e) in path.iter().enumerate() {
-        ctl.sample(&ctx(k as f64 * 1e-3, *e), &x).unwrap();
-    }
-    assert_eq!(ctl.monitor().sign_changes, 2 * flips);
+    let (far, flips) = sign_flip_point(&id);
+    let z = Vector3::zeros();
+    let m = monitor_after(id, &[z, z, far, far, far, z]);
+    assert_eq!(m.sign_changes, 2 * flips);
 }
 
 // The diagnostics of a sample report that sample's state: e_hat, the barrier value

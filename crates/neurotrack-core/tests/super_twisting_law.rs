@@ -9,17 +9,15 @@ use neurotrack_core::prelude::*;
 use proptest::prelude::*;
 
 fn ctx(e: Vector3<f64>, v_d: f64, omega_d: f64) -> Context {
+    let r = RefSample {
+        v_d,
+        omega_d,
+        ..RefSample::default()
+    };
     Context {
-        t: 0.0,
-        pose: Pose::default(),
-        r: RefSample {
-            x_d: 0.0,
-            y_d: 0.0,
-            theta_d: 0.0,
-            v_d,
-            omega_d,
-        },
         e,
+        r,
+        ..Context::default()
     }
 }
 

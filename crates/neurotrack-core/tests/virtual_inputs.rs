@@ -10,11 +10,9 @@ use proptest::prelude::*;
 
 fn refs(v_d: f64, omega_d: f64) -> RefSample {
     RefSample {
-        x_d: 0.0,
-        y_d: 0.0,
-        theta_d: 0.0,
         v_d,
         omega_d,
+        ..RefSample::default()
     }
 }
 
