@@ -306,13 +306,10 @@ fn solve_design(
     let closed_loop_max_re = spec.closed_loop_max_re(&k);
     let min_eig_p2 = min_sym_eig(&p2);
     let k_norm = k.singular_values().max();
-    let scale = spec.omega(&spec.a_vertices[0], &p2, &k, mu).amax().max(1.0);
     let gain_ok = spec.k_max.is_none_or(|km| k_norm <= km * (1.0 + 1e-6));
-    if !(max_eig_residual <= 1e-12 * scale
-        && min_eig_p2 > 0.0
-        && closed_loop_max_re < 0.0
-        && gain_ok)
-    {
+    // Theorem 2 needs Omega < 0 strictly: a round-off tolerance here once certified a design
+    // whose Omega had an eigenvalue of +1.6e-8 (tests/properties.proptest-regressions).
+    if !(max_eig_residual < 0.0 && min_eig_p2 > 0.0 && closed_loop_max_re < 0.0 && gain_ok) {
         return Err(DesignError::CertificationFailed {
             problem: name,
             detail: format!(
@@ -428,7 +425,7 @@ pub fn find_p2(
     let certified = min_sym_eig(&p2) > 0.0
         && spec.a_vertices.iter().all(|a| {
             let o = spec.omega(a, &p2, k, mu);
-            max_sym_eig(&o) <= 1e-12 * o.amax().max(1.0)
+            max_sym_eig(&o) < 0.0
         });
     Ok(certified.then_some(p2))
 }
