@@ -42,6 +42,8 @@ mod disturbance;
 pub mod error;
 mod fmath;
 mod identifier;
+#[cfg(feature = "lanes")]
+pub mod lanes;
 mod metrics;
 mod noise;
 mod ode;

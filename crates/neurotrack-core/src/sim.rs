@@ -156,7 +156,7 @@ impl SimFault {
 
     /// A controller's fault at `t`, classified: a barrier fault with a non-finite value is a
     /// non-finite barrier, a controller's non-finite fault is a non-finite `during` quantity.
-    fn from_controller(t: f64, fault: Fault, during: Quantity) -> Self {
+    pub(crate) fn from_controller(t: f64, fault: Fault, during: Quantity) -> Self {
         let reason = match fault {
             Fault::BarrierViolated(b) if !b.value.is_finite() => {
                 StopReason::NonFinite(Quantity::Barrier)

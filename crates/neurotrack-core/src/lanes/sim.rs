@@ -1,0 +1,553 @@
+//! The closed loop over lanes: [`Simulator`](crate::Simulator)'s sample, RK4 step and stop rules,
+//! with every lane's stop recorded as the scalar run would report it.
+
+use super::controllers::{LaneController, LaneFaults, LaneState};
+use super::kinematics::{tracking_error, unicycle_rate, LaneContext, LaneInput, LanePose};
+use super::{LaneReal, MAX_LANES};
+use crate::controllers::Fault;
+use crate::disturbance::{Disturbance, MAX_SINES};
+use crate::identifier::BarrierCrossed;
+use crate::metrics::{Metrics, MetricsAccumulator};
+use crate::noise::normal;
+use crate::reference::{sample, Path, RefSample};
+use crate::sim::{divergence_bound, MeasurementNoise, Quantity, SimConfig, SimFault, StopReason};
+use nalgebra::{Vector2, Vector3, Vector4};
+use simba::simd::SimdBool;
+
+/// [`SimConfig`] over lanes: one step `dt` for all, the rest per lane (built by
+/// [`LaneConfig::gather`]).
+#[derive(Clone, Copy, Debug)]
+pub struct LaneConfig<T> {
+    /// Step (and control period), s: the same for every lane.
+    pub dt: f64,
+    /// Initial pose per lane.
+    pub pose0: LanePose<T>,
+    /// `d1` of each lane (the first `T::LANES` are used).
+    pub d1: [Disturbance; MAX_LANES],
+    /// `d2` of each lane.
+    pub d2: [Disturbance; MAX_LANES],
+    /// Saturation `(v_max, omega_max)` per lane, for all lanes or none.
+    pub saturation: Option<(T, T)>,
+    /// Measurement noise of each lane, for all lanes or none.
+    pub noise: Option<[MeasurementNoise; MAX_LANES]>,
+    /// `d1`, `d2` as lanes when their sinusoids share frequencies and phases.
+    shared: [SharedSines<T>; 2],
+}
+
+/// A disturbance channel whose lanes differ only in offset and amplitudes: each `sin` is
+/// computed once for all lanes. The sum is formed in [`Disturbance::value`]'s order, so each
+/// lane is bit for bit its scalar value.
+#[derive(Clone, Copy, Debug)]
+struct SharedSines<T> {
+    /// `None`: the lanes' sinusoids differ, or a lane has noise or slip bursts (evaluated lane
+    /// by lane).
+    lanes: Option<LaneSines<T>>,
+}
+
+/// `offset + sum_j amp_j sin(freq_j t + phase_j)`: offsets and amplitudes per lane, frequencies
+/// and phases shared.
+#[derive(Clone, Copy, Debug)]
+struct LaneSines<T> {
+    offset: T,
+    /// `(amp_j, freq_j, phase_j)`; the first `n` are used.
+    sines: [(T, f64, f64); MAX_SINES],
+    n: usize,
+}
+
+impl<T: LaneReal> SharedSines<T> {
+    fn new(d: &[Disturbance]) -> Self {
+        let d0 = &d[0];
+        let shared = d.iter().all(|x| {
+            x.noise.is_none()
+                && x.bursts.is_none()
+                && x.n_sines == d0.n_sines
+                && (0..d0.n_sines).all(|j| {
+                    x.sines[j].freq.to_bits() == d0.sines[j].freq.to_bits()
+                        && x.sines[j].phase.to_bits() == d0.sines[j].phase.to_bits()
+                })
+        });
+        let g = |f: &dyn Fn(&Disturbance) -> f64| T::from_fn(|i| f(&d[i.min(d.len() - 1)]));
+        Self {
+            lanes: shared.then(|| {
+                let sines = core::array::from_fn(|j| {
+                    let s0 = d0.sines[j];
+                    (g(&|x| x.sines[j].amp), s0.freq, s0.phase)
+                });
+                LaneSines {
+                    offset: g(&|x| x.offset),
+                    sines,
+                    n: d0.n_sines,
+                }
+            }),
+        }
+    }
+
+    #[inline(always)]
+    fn value(&self, d: &[Disturbance; MAX_LANES], t: f64) -> T {
+        match &self.lanes {
+            Some(LaneSines { offset, sines, n }) => {
+                let mut v = *offset;
+                for (amp, freq, phase) in &sines[..*n] {
+                    v += *amp * T::splat(crate::fmath::sin(freq * t + phase));
+                }
+                v
+            }
+            None => T::from_fn(|i| d[i].value(t)),
+        }
+    }
+}
+
+impl<T: LaneReal> LaneConfig<T> {
+    /// Pack `cfgs` (exactly `T::LANES`), or `None` when their `dt` differs, or some have a
+    /// saturation or measurement noise and others not.
+    pub fn gather(cfgs: &[SimConfig]) -> Option<Self> {
+        let c0 = &cfgs[0];
+        let same = cfgs.len() == T::LANES
+            && cfgs.iter().all(|c| {
+                c.dt == c0.dt
+                    && c.saturation.is_some() == c0.saturation.is_some()
+                    && c.noise.is_some() == c0.noise.is_some()
+            });
+        if !same {
+            return None;
+        }
+        let g = |f: &dyn Fn(&SimConfig) -> f64| T::from_fn(|i| f(&cfgs[i]));
+        let per_lane = |f: &dyn Fn(&SimConfig) -> Disturbance| {
+            core::array::from_fn(|i| f(&cfgs[i.min(cfgs.len() - 1)]))
+        };
+        let (d1, d2) = (per_lane(&|c| c.d1), per_lane(&|c| c.d2));
+        Some(Self {
+            dt: c0.dt,
+            pose0: LanePose {
+                x: g(&|c| c.pose0.x),
+                y: g(&|c| c.pose0.y),
+                theta: g(&|c| c.pose0.theta),
+            },
+            d1,
+            d2,
+            saturation: c0.saturation.map(|_| {
+                (
+                    g(&|c| c.saturation.map_or(f64::NAN, |s| s.0)),
+                    g(&|c| c.saturation.map_or(f64::NAN, |s| s.1)),
+                )
+            }),
+            noise: c0.noise.map(|n0| {
+                core::array::from_fn(|i| cfgs.get(i).and_then(|c| c.noise).unwrap_or(n0))
+            }),
+            shared: [
+                SharedSines::new(&d1[..T::LANES]),
+                SharedSines::new(&d2[..T::LANES]),
+            ],
+        })
+    }
+}
+
+/// What a sample reports, per lane.
+#[derive(Clone, Copy, Debug)]
+pub struct LaneRecord<T> {
+    /// `t_k`.
+    pub t: f64,
+    /// The true tracking error (4).
+    pub e: Vector3<T>,
+    /// The input held over `[t_k, t_k + dt)`.
+    pub input: LaneInput<T>,
+}
+
+#[derive(Clone, Copy)]
+struct Held<T, H> {
+    input: LaneInput<T>,
+    /// `(sin, cos)` of the true heading at `t_k`.
+    sc: (T, T),
+    hold: H,
+    noise: Option<Vector3<T>>,
+    ctx: LaneContext<T>,
+    d: Vector2<T>,
+}
+
+/// The closed loop of `T::LANES` scenarios that share the reference `P` and the structure of
+/// the controller `C`.
+pub struct LaneSimulator<T: LaneReal, P: Path, C: LaneController<T>> {
+    path: P,
+    controller: C,
+    cfg: LaneConfig<T>,
+    k: u64,
+    /// `(x, y, theta, theta_d)` per lane.
+    plant: Vector4<T>,
+    ctrl: C::State,
+    held: Option<Held<T, C::Hold>>,
+    e_bound: [f64; MAX_LANES],
+    e_bound_sq: T,
+    live: u64,
+    stops: [Option<(u64, SimFault)>; MAX_LANES],
+}
+
+/// `x_d, y_d, v_d, omega_d` are finite.
+fn reference_ok(r: &RefSample) -> bool {
+    r.x_d.is_finite() && r.y_d.is_finite() && r.v_d.is_finite() && r.omega_d.is_finite()
+}
+
+impl<T: LaneReal, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
+    /// Set up every lane at `t = 0`, as [`Simulator::new`](crate::Simulator::new); a lane that
+    /// the scalar simulator would refuse is retired at once with the same fault.
+    pub fn new(path: P, mut controller: C, cfg: LaneConfig<T>) -> Self {
+        let p = cfg.pose0;
+        let plant = Vector4::new(p.x, p.y, p.theta, T::splat(path.theta_d0()));
+        let noise = Self::noise_at(&cfg, 0);
+        let (ctx, _) = Self::context(&path, 0.0, &plant, &noise);
+        let d = Self::disturbance_at(&cfg, 0.0);
+        let mut faults = LaneFaults::default();
+        let ctrl = controller.init(&ctx, &mut faults);
+        let mut sim = Self {
+            path,
+            controller,
+            cfg,
+            k: 0,
+            plant,
+            ctrl,
+            held: None,
+            e_bound: [f64::INFINITY; MAX_LANES],
+            e_bound_sq: T::splat(f64::INFINITY),
+            live: (1u64 << T::LANES) - 1,
+            stops: [None; MAX_LANES],
+        };
+        let stop = |q| move |_| StopReason::NonFinite(q);
+        sim.retire(!plant.finite_bits(), 0.0, stop(Quantity::State));
+        sim.check_inputs(0.0, &ctx, &noise, &d);
+        sim.retire_faults(&faults, 0.0, Quantity::ControllerState);
+        sim
+    }
+
+    /// The lanes still running, as a bit mask.
+    pub fn live(&self) -> u64 {
+        self.live
+    }
+
+    /// How lane `i` stopped: the step index and the fault, or `None` while it runs.
+    pub fn stop(&self, i: usize) -> Option<(u64, SimFault)> {
+        self.stops[i]
+    }
+
+    /// Current time `t_k = k dt`.
+    pub fn time(&self) -> f64 {
+        self.k as f64 * self.cfg.dt
+    }
+
+    /// Set the divergence bound of each lane (see
+    /// [`Simulator::set_divergence_bound`](crate::Simulator::set_divergence_bound)).
+    pub fn set_divergence_bounds(&mut self, bound: [f64; MAX_LANES]) {
+        self.e_bound = bound;
+        self.e_bound_sq = T::from_fn(|i| bound[i] * bound[i]);
+    }
+
+    /// Retire the live lanes of `bits` at `t` with `reason(lane)`.
+    fn retire(&mut self, bits: u64, t: f64, reason: impl Fn(usize) -> StopReason) {
+        let new = bits & self.live;
+        if new == 0 {
+            return;
+        }
+        for i in 0..T::LANES {
+            if new & (1 << i) != 0 {
+                self.stops[i] = Some((
+                    self.k,
+                    SimFault {
+                        t,
+                        reason: reason(i),
+                    },
+                ));
+            }
+        }
+        self.live &= !new;
+    }
+
+    /// Retire the lanes with a controller fault, classified as the scalar simulator does.
+    fn retire_faults(&mut self, faults: &LaneFaults, t: f64, during: Quantity) {
+        let f = *faults;
+        self.retire(f.any(), t, |i| {
+            let fault = if f.barrier & (1 << i) != 0 {
+                let (value, bound) = f.barrier_value[i];
+                Fault::BarrierViolated(BarrierCrossed { value, bound })
+            } else {
+                Fault::NonFinite
+            };
+            SimFault::from_controller(t, fault, during).reason
+        });
+    }
+
+    /// The checks of `Simulator::non_finite_inputs`, in its order.
+    fn check_inputs(
+        &mut self,
+        t: f64,
+        ctx: &LaneContext<T>,
+        noise: &Option<Vector3<T>>,
+        d: &Vector2<T>,
+    ) {
+        let stop = |q| move |_| StopReason::NonFinite(q);
+        if !reference_ok(&ctx.r) {
+            self.retire(u64::MAX, t, stop(Quantity::Reference));
+        }
+        self.retire(!d.finite_bits(), t, stop(Quantity::Disturbance));
+        if let Some(n) = noise {
+            self.retire(!n.finite_bits(), t, stop(Quantity::Measurement));
+        }
+        self.retire(!ctx.e.finite_bits(), t, stop(Quantity::TrackingError));
+    }
+
+    #[inline]
+    fn noise_at(cfg: &LaneConfig<T>, k: u64) -> Option<Vector3<T>> {
+        cfg.noise.as_ref().map(|n| {
+            Vector3::from_fn(|c, _| T::from_fn(|i| n[i].std[c] * normal(n[i].seed, k, c as u64)))
+        })
+    }
+
+    #[inline(always)]
+    fn disturbance_at(cfg: &LaneConfig<T>, t: f64) -> Vector2<T> {
+        Vector2::new(
+            cfg.shared[0].value(&cfg.d1, t),
+            cfg.shared[1].value(&cfg.d2, t),
+        )
+    }
+
+    /// The context at `t` from the plant state and `(sin, cos)` of the true heading.
+    #[inline(always)]
+    fn context(
+        path: &P,
+        t: f64,
+        plant: &Vector4<T>,
+        noise: &Option<Vector3<T>>,
+    ) -> (LaneContext<T>, (T, T)) {
+        Self::context_at(sample(path, t, 0.0), t, plant, noise)
+    }
+
+    #[inline(always)]
+    fn context_at(
+        r: RefSample,
+        t: f64,
+        pl: &Vector4<T>,
+        noise: &Option<Vector3<T>>,
+    ) -> (LaneContext<T>, (T, T)) {
+        let sc = pl[2].lane_sin_cos();
+        let pose = LanePose {
+            x: pl[0],
+            y: pl[1],
+            theta: pl[2],
+        };
+        let ctx = match noise {
+            None => LaneContext::new(t, pose, sc, r, pl[3]),
+            Some(n) => {
+                let m = LanePose {
+                    x: pose.x + n[0],
+                    y: pose.y + n[1],
+                    theta: pose.theta + n[2],
+                };
+                LaneContext::new(t, m, m.theta.lane_sin_cos(), r, pl[3])
+            }
+        };
+        (ctx, sc)
+    }
+
+    /// Sample every live lane at `t_k` and hold its input, as
+    /// [`Simulator::sample`](crate::Simulator::sample); the lanes that fail are retired.
+    pub fn sample(&mut self) -> LaneRecord<T> {
+        let t = self.time();
+        let noise = Self::noise_at(&self.cfg, self.k);
+        let (ctx, sc) = Self::context(&self.path, t, &self.plant, &noise);
+        let d = Self::disturbance_at(&self.cfg, t);
+        self.check_inputs(t, &ctx, &noise, &d);
+        let e = match noise {
+            Some(_) => {
+                let pose = LanePose {
+                    x: self.plant[0],
+                    y: self.plant[1],
+                    theta: self.plant[2],
+                };
+                tracking_error(&pose, sc, &ctx.r, self.plant[3])
+            }
+            None => ctx.e,
+        };
+        let stop = |q| move |_| StopReason::NonFinite(q);
+        self.retire(!e.finite_bits(), t, stop(Quantity::TrackingError));
+        let over = e.norm_squared().simd_gt(self.e_bound_sq).bitmask();
+        if over & self.live != 0 {
+            let (norm, bound) = (e.norm(), self.e_bound);
+            self.retire(over, t, |i| StopReason::ErrorBound {
+                e_norm: norm.at(i),
+                bound: bound[i],
+            });
+        }
+        let mut faults = LaneFaults::default();
+        let (mut input, hold) = self.controller.sample(&ctx, &self.ctrl, &mut faults);
+        self.retire_faults(&faults, t, Quantity::Input);
+        if let Some((vm, wm)) = self.cfg.saturation {
+            input = input.saturate(vm, wm);
+        }
+        self.retire(!input.finite_bits(), t, stop(Quantity::Input));
+        self.held = Some(Held {
+            input,
+            sc,
+            hold,
+            noise,
+            ctx,
+            d,
+        });
+        LaneRecord { t, e, input }
+    }
+
+    /// Advance every lane over `[t_k, t_k + dt]` with its held input (one RK4 step), as
+    /// [`Simulator::advance`](crate::Simulator::advance); the lanes that fail are retired.
+    ///
+    /// # Panics
+    /// If called before [`Self::sample`].
+    pub fn advance(&mut self) {
+        let held = self.held.expect("sample() must precede advance()");
+        let t0 = self.time();
+        let dt = self.cfg.dt;
+        let (t_mid, t_end) = (t0 + 0.5 * dt, t0 + dt);
+        let r_mid = sample(&self.path, t_mid, 0.0);
+        let r_end = sample(&self.path, t_end, 0.0);
+        let d_mid = Self::disturbance_at(&self.cfg, t_mid);
+        let d_end = Self::disturbance_at(&self.cfg, t_end);
+        let mut faults = LaneFaults::default();
+        let ctrl = &self.controller;
+        let mut f = |stage: usize, t: f64, y: &(Vector4<T>, C::State)| {
+            let pl = &y.0;
+            let (ctx, d, sc) = match stage {
+                0 => (held.ctx, held.d, held.sc),
+                _ => {
+                    let (r, d) = if stage == 3 {
+                        (r_end, d_end)
+                    } else {
+                        (r_mid, d_mid)
+                    };
+                    let (ctx, sc) = Self::context_at(r, t, pl, &held.noise);
+                    (ctx, d, sc)
+                }
+            };
+            let rate = unicycle_rate(sc, &held.input, &d);
+            let xc = ctrl.rate(&ctx, stage == 0, &y.1, &held.hold, &held.input, &mut faults);
+            (
+                Vector4::new(rate[0], rate[1], rate[2], T::splat(ctx.r.omega_d)),
+                xc,
+            )
+        };
+        // Classical RK4, the arithmetic of `rk4_step_staged`.
+        let y = (self.plant, self.ctrl);
+        let h = T::splat(dt);
+        let half = T::splat(0.5 * dt);
+        let k1 = f(0, t0, &y);
+        let k2 = f(1, t_mid, &y.axpy(half, &k1));
+        let k3 = f(2, t_mid, &y.axpy(half, &k2));
+        let k4 = f(3, t_end, &y.axpy(h, &k3));
+        let h6 = dt / 6.0;
+        let y1 = y
+            .axpy(T::splat(h6), &k1)
+            .axpy(T::splat(2.0 * h6), &k2)
+            .axpy(T::splat(2.0 * h6), &k3)
+            .axpy(T::splat(h6), &k4);
+        self.retire_faults(&faults, t0, Quantity::ControllerState);
+        let bad = !y1.finite_bits() | y1.blowup_bits();
+        if bad & self.live != 0 {
+            let refs_ok = reference_ok(&r_mid) && reference_ok(&r_end);
+            let d_ok = d_mid.finite_bits() & d_end.finite_bits();
+            let (plant_ok, ctrl_ok) = (y1.0.finite_bits(), y1.1.finite_bits());
+            let plant_big = y1.0.blowup_bits();
+            self.retire(bad, t0, |i| {
+                let lane = |bits: u64| bits & (1 << i) != 0;
+                if !refs_ok {
+                    StopReason::NonFinite(Quantity::Reference)
+                } else if !lane(d_ok) {
+                    StopReason::NonFinite(Quantity::Disturbance)
+                } else if !lane(plant_ok) {
+                    StopReason::NonFinite(Quantity::State)
+                } else if !lane(ctrl_ok) {
+                    StopReason::NonFinite(Quantity::ControllerState)
+                } else if lane(plant_big) {
+                    StopReason::BlowUp(Quantity::State)
+                } else {
+                    StopReason::BlowUp(Quantity::ControllerState)
+                }
+            });
+        }
+        self.plant = y1.0;
+        self.ctrl = y1.1;
+        self.k += 1;
+    }
+}
+
+/// How one lane's run ended: what a sweep keeps of a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LaneOutcome {
+    /// The metrics, as the scalar run's ([`Metrics::NONE`] if it stopped at `t = 0`).
+    pub metrics: Metrics,
+    /// Why it stopped early, or `None` if it reached the horizon.
+    pub fault: Option<SimFault>,
+    /// The time simulated, s.
+    pub simulated_s: f64,
+}
+
+/// The run loop of the application's scalar runs (metrics online, the divergence rule set from
+/// `|e(0)|`), over lanes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LaneRunner {
+    /// Steps to the horizon.
+    pub n_steps: u64,
+    /// Start of the metrics window, s.
+    pub window_start: f64,
+    /// The diagonal of the reference's bounding box (see
+    /// [`reference_bbox_diagonal`](crate::reference_bbox_diagonal)) for the divergence bound;
+    /// `NaN` or infinite: no bound.
+    pub bbox_diagonal: f64,
+}
+
+impl LaneRunner {
+    /// Run every lane of `sim` to the horizon or its stop. `poll(steps)` is called every 4096
+    /// steps; returning `false` abandons the batch (`None`).
+    pub fn run<T: LaneReal, P: Path, C: LaneController<T>>(
+        &self,
+        sim: &mut LaneSimulator<T, P, C>,
+        mut poll: impl FnMut(u64) -> bool,
+    ) -> Option<[LaneOutcome; MAX_LANES]> {
+        let n = self.n_steps;
+        let dt = sim.cfg.dt;
+        let mut acc = [MetricsAccumulator::new(self.window_start); MAX_LANES];
+        let lanes = |bits: u64| (0..T::LANES).filter(move |i| bits & (1 << i) != 0);
+        for k in 0..=n {
+            if sim.live() == 0 {
+                break;
+            }
+            let rec = sim.sample();
+            let ok = sim.live();
+            let e_norm = rec.e.norm();
+            if k == 0 {
+                let mut bound = [f64::INFINITY; MAX_LANES];
+                for i in lanes(ok) {
+                    bound[i] = divergence_bound(self.bbox_diagonal, e_norm.at(i));
+                }
+                sim.set_divergence_bounds(bound);
+            }
+            for i in lanes(ok) {
+                acc[i].push_error(rec.t, e_norm.at(i));
+            }
+            if k == n {
+                break;
+            }
+            for i in lanes(ok) {
+                acc[i].push_input(rec.input.v.at(i), rec.input.omega.at(i), dt);
+            }
+            sim.advance();
+            if k % 4096 == 4095 && !poll(4096) {
+                return None;
+            }
+        }
+        Some(core::array::from_fn(|i| {
+            let (k, fault) = match sim.stop(i) {
+                Some((k, f)) => (k, Some(f)),
+                None => (sim.k, None),
+            };
+            LaneOutcome {
+                metrics: acc[i].finish(),
+                fault,
+                simulated_s: k as f64 * dt,
+            }
+        }))
+    }
+}

@@ -1,0 +1,322 @@
+//! The lane simulator against the scalar one: with one `f64` lane it must be the scalar run bit
+//! for bit (the same equations in the same order), with four `WideF64x4` lanes it differs only by
+//! the vectorised `exp`, `sin`, `cos` (about 1 ulp).
+#![cfg(feature = "lanes")]
+
+use nalgebra::{Matrix2, Matrix3};
+use neurotrack_core::controllers::Controller;
+use neurotrack_core::lanes::{LaneConfig, LaneControl, LaneOutcome, LaneRunner, LaneSimulator};
+use neurotrack_core::lanes::{LaneReal, WideF64x4};
+use neurotrack_core::prelude::*;
+use neurotrack_core::{divergence_bound, MeasurementNoise, MetricsAccumulator, WeightMode};
+
+const DT: f64 = 1e-3;
+
+/// The application's scalar run loop (`neurotrack::runner`): metrics online, the divergence
+/// bound from `|e(0)|`, the stop and the time simulated.
+fn scalar_run<C: Controller>(cfg: SimConfig, ctl: C, n: u64, bbox: f64) -> LaneOutcome {
+    let path = Lissajous::paper();
+    let mut sim = match Simulator::new(path, ctl, cfg) {
+        Ok(s) => s,
+        Err(f) => {
+            return LaneOutcome {
+                metrics: Metrics::NONE,
+                fault: Some(f),
+                simulated_s: 0.0,
+            }
+        }
+    };
+    let mut acc = MetricsAccumulator::new(1.0);
+    let mut fault = None;
+    for k in 0..=n {
+        let rec = match sim.sample() {
+            Ok(r) => r,
+            Err(f) => {
+                fault = Some(f);
+                break;
+            }
+        };
+        if k == 0 {
+            sim.set_divergence_bound(divergence_bound(bbox, rec.e.norm()));
+        }
+        acc.push_error(rec.t, rec.e.norm());
+        if k == n {
+            break;
+        }
+        acc.push_input(rec.input.v, rec.input.omega, cfg.dt);
+        if let Err(f) = sim.advance() {
+            fault = Some(f);
+            break;
+        }
+    }
+    LaneOutcome {
+        metrics: acc.finish(),
+        fault,
+        simulated_s: sim.time(),
+    }
+}
+
+fn lane_run<T: LaneReal, C: LaneControl + Clone>(
+    cfgs: &[SimConfig],
+    ctls: &[C],
+    n: u64,
+    bbox: f64,
+) -> Vec<LaneOutcome> {
+    let cfg = LaneConfig::<T>::gather(cfgs).expect("same structure");
+    let ctl = C::gather::<T>(ctls).expect("same structure");
+    let mut sim = LaneSimulator::new(Lissajous::paper(), ctl, cfg);
+    let runner = LaneRunner {
+        n_steps: n,
+        window_start: 1.0,
+        bbox_diagonal: bbox,
+    };
+    let out = runner.run(&mut sim, |_| true).unwrap();
+    out[..T::LANES].to_vec()
+}
+
+/// Four variants of the paper's scenario: disturbance amplitudes and initial poses differ.
+fn configs() -> Vec<SimConfig> {
+    (0..4)
+        .map(|i| {
+            let f = i as f64;
+            SimConfig {
+                dt: DT,
+                pose0: Pose::new(1.01 + 0.01 * f, -0.01 * f, 1.5 + 0.05 * (f - 1.5)),
+                d1: Disturbance::sinusoid(0.5 - 0.1 * f, 3.0, 0.0, 0.3),
+                d2: Disturbance::sinusoid(0.2 + 0.1 * f, 1.0, core::f64::consts::FRAC_PI_2, 0.3),
+                saturation: None,
+                noise: None,
+            }
+        })
+        .collect()
+}
+
+fn dnn(p: f64, opts: DnnIsmOptions, weights: WeightMode, rho: f64) -> DnnIsm {
+    let id = DnnParams {
+        p: Matrix3::identity() * p,
+        weights,
+        ..DnnParams::paper()
+    };
+    let w1 = Matrix3::new(0.12, 0.85, 0.43, 0.67, 0.05, 0.91, 0.38, 0.59, 0.24);
+    let w2 = Matrix2::new(0.77, 0.31, 0.46, 0.92);
+    DnnIsm::new(id, DnnIsm::paper_k(), rho, opts, w1, w2)
+}
+
+fn bl() -> DnnIsmOptions {
+    DnnIsmOptions {
+        switch: SwitchLaw::BoundaryLayer { eps: 0.05 },
+        ..Reading::Working.options()
+    }
+}
+
+/// One `f64` lane is the scalar run, bit for bit: metrics, stop reason, stop time.
+fn assert_one_lane_is_scalar<C: Controller + LaneControl + Clone>(
+    cfg: SimConfig,
+    ctl: C,
+    n: u64,
+    bbox: f64,
+) -> LaneOutcome {
+    let want = scalar_run(cfg, ctl.clone(), n, bbox);
+    let got = lane_run::<f64, C>(&[cfg], &[ctl], n, bbox);
+    // Bit for bit (NaN, "not available", equals NaN).
+    let bits = |o: &LaneOutcome| o.metrics.available().map(|(_, v)| v.map(f64::to_bits));
+    assert_eq!(
+        bits(&got[0]),
+        bits(&want),
+        "metrics of one f64 lane against the scalar run"
+    );
+    assert_eq!(got[0].fault, want.fault);
+    assert_eq!(got[0].simulated_s.to_bits(), want.simulated_s.to_bits());
+    want
+}
+
+#[test]
+fn one_f64_lane_is_the_scalar_run_bit_for_bit() {
+    let n = 3000;
+    let bbox = 2.8;
+    for cfg in configs() {
+        assert_one_lane_is_scalar(cfg, Maghenem::paper(), n, bbox);
+        let printed = Maghenem {
+            as_printed: true,
+            ..Maghenem::paper()
+        };
+        assert_one_lane_is_scalar(cfg, printed, n, bbox);
+        // Gains that are not powers of two: a reassociated product changes the last bit.
+        let odd = Maghenem {
+            kx: 3.7,
+            ky: 2.3,
+            ktheta: 4.1,
+            as_printed: false,
+        };
+        assert_one_lane_is_scalar(cfg, odd, n, bbox);
+        assert_one_lane_is_scalar(cfg, Kanayama::default(), n, bbox);
+        assert_one_lane_is_scalar(cfg, SuperTwisting::default(), n, bbox);
+        let working = Reading::Working.options();
+        for ctl in [
+            dnn(280.0, working, WeightMode::Adaptive, 2.245),
+            dnn(280.0, bl(), WeightMode::Adaptive, 2.245),
+            dnn(280.0, working, WeightMode::Off, 2.245),
+            dnn(280.0, working, WeightMode::Frozen, 2.245),
+            dnn(
+                280.0,
+                Reading::AsPrinted.options(),
+                WeightMode::Adaptive,
+                2.245,
+            ),
+        ] {
+            assert_one_lane_is_scalar(cfg, ctl, n, bbox);
+        }
+    }
+}
+
+#[test]
+fn one_f64_lane_stops_as_the_scalar_run() {
+    let cfg = configs()[1];
+    // The printed reading crosses the barrier; the paper's P = 2800 I with the initial pose
+    // far off crosses it at t = 0; a tiny bounding box trips the divergence rule.
+    let printed = assert_one_lane_is_scalar(
+        cfg,
+        dnn(
+            2800.0,
+            Reading::AsPrinted.options(),
+            WeightMode::Adaptive,
+            2.245,
+        ),
+        5000,
+        2.8,
+    );
+    assert!(printed.fault.is_some());
+    let far = SimConfig {
+        pose0: Pose::new(1.5, 0.3, 1.5),
+        ..cfg
+    };
+    let at_zero = assert_one_lane_is_scalar(
+        far,
+        dnn(
+            2800.0,
+            Reading::Working.options(),
+            WeightMode::Adaptive,
+            2.245,
+        ),
+        100,
+        2.8,
+    );
+    assert_eq!(at_zero.simulated_s, 0.0);
+    assert!(at_zero.fault.is_some());
+    // |e(0)| = 0.147 here: a negative "diagonal" puts the bound below it.
+    let bound = assert_one_lane_is_scalar(cfg, Kanayama::default(), 3000, -0.12);
+    assert!(matches!(
+        bound.fault.map(|f| f.reason),
+        Some(neurotrack_core::StopReason::ErrorBound { .. })
+    ));
+    // Noise and saturation.
+    let noisy = SimConfig {
+        noise: Some(MeasurementNoise {
+            std: nalgebra::Vector3::new(1e-3, 1e-3, 2e-3),
+            seed: 9,
+        }),
+        saturation: Some((1.2, 2.5)),
+        ..cfg
+    };
+    assert_one_lane_is_scalar(noisy, Maghenem::paper(), 3000, 2.8);
+    assert_one_lane_is_scalar(
+        noisy,
+        dnn(280.0, bl(), WeightMode::Adaptive, 2.245),
+        3000,
+        2.8,
+    );
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    if a == b {
+        0.0
+    } else {
+        (a - b).abs() / a.abs().max(b.abs())
+    }
+}
+
+fn metric_deviation(a: &Metrics, b: &Metrics) -> f64 {
+    a.available()
+        .iter()
+        .zip(b.available())
+        .map(|((_, x), (_, y))| match (x, y) {
+            (Some(x), Some(y)) => rel(*x, y),
+            (None, None) => 0.0,
+            _ => f64::INFINITY,
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Four wide lanes against four scalar runs: the worst relative metric deviation.
+/// Four wide lanes against four scalar runs: the worst relative metric deviation (infinite when
+/// a status differs).
+fn four_lanes_against_scalar<C: Controller + LaneControl + Clone>(ctls: [C; 4], n: u64) -> f64 {
+    let cfgs = configs();
+    let got = lane_run::<WideF64x4, C>(&cfgs, &ctls, n, 2.8);
+    let mut worst: f64 = 0.0;
+    for i in 0..4 {
+        let want = scalar_run(cfgs[i], ctls[i].clone(), n, 2.8);
+        let status = |o: &LaneOutcome| o.fault.map(|f| f.status());
+        if status(&got[i]) != status(&want) {
+            return f64::INFINITY;
+        }
+        worst = worst.max(metric_deviation(&got[i].metrics, &want.metrics));
+    }
+    worst
+}
+
+#[test]
+fn wide_lanes_of_controllers_without_switching_agree_to_1e_9() {
+    let n = 20_000;
+    let gains = |k: f64| Maghenem {
+        kx: k,
+        ky: k,
+        ktheta: k,
+        as_printed: false,
+    };
+    let c30 = four_lanes_against_scalar([gains(4.0), gains(3.0), gains(5.0), gains(4.5)], n);
+    assert!(c30 < 1e-9, "c30: worst relative deviation {c30:e}");
+    let kan = |kx: f64| Kanayama {
+        kx,
+        ..Kanayama::default()
+    };
+    let k = four_lanes_against_scalar([kan(4.0), kan(3.0), kan(2.0), kan(5.0)], n);
+    assert!(k < 1e-9, "kanayama: worst relative deviation {k:e}");
+    // dnn-ism-bl has no switch, but its stiff learning law (P / Gamma) and sigmoids near their
+    // poles amplify the 1-ulp differences of exp: measured 7.2e-6 (tv_omega of one lane), the
+    // other metrics within 1e-9 (docs/performance.md, "Lanes").
+    let w = dnn(280.0, bl(), WeightMode::Adaptive, 2.245);
+    let b = four_lanes_against_scalar([w; 4], n);
+    assert!(b < 1e-4, "dnn-ism-bl: worst relative deviation {b:e}");
+}
+
+#[test]
+fn wide_lanes_of_switching_controllers_stay_close() {
+    // Chattering amplifies last-bit differences: the super-twisting controller (sign held over
+    // the period) stays close; the unit-vector switch of dnn-ism (eq. (20)) moves single runs
+    // (a run near its barrier can change status), so only most statuses and the rms error are
+    // asked for here; the ensemble statistics are checked on a study by the application.
+    let n = 10_000;
+    let st = four_lanes_against_scalar([SuperTwisting::default(); 4], n);
+    assert!(st < 1e-6, "super-twisting: worst relative deviation {st:e}");
+    let cfgs = configs();
+    let w = dnn(
+        280.0,
+        Reading::Working.options(),
+        WeightMode::Adaptive,
+        2.245,
+    );
+    let got = lane_run::<WideF64x4, DnnIsm>(&cfgs, &[w; 4], n, 2.8);
+    let mut same = 0;
+    for (i, cfg) in cfgs.iter().enumerate() {
+        let want = scalar_run(*cfg, w, n, 2.8);
+        if got[i].fault.map(|f| f.status()) == want.fault.map(|f| f.status()) {
+            same += 1;
+            if want.fault.is_none() {
+                let d = rel(got[i].metrics.rms_e, want.metrics.rms_e);
+                assert!(d < 0.01, "lane {i}: rms_e deviates by {d:e}");
+            }
+        }
+    }
+    assert!(same >= 3, "{same} of 4 statuses agree");
+}
