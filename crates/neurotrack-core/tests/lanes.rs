@@ -1,6 +1,8 @@
-//! The lane simulator against the scalar one: with one `f64` lane it must be the scalar run bit
-//! for bit (the same equations in the same order), with four `WideF64x4` lanes it differs only by
-//! the vectorised `exp`, `sin`, `cos` (about 1 ulp).
+//! The lane simulator against the scalar one: with one `f64` lane, and with four `WideF64x4`
+//! lanes, each lane must be the scalar run bit for bit (the same equations in the same order,
+//! lane-wise IEEE arithmetic, the same libm). With the feature `lanes-wide-math` the four lanes
+//! differ by the vectorised `exp`, `sin`, `cos` (about 1 ulp), and the tolerances of issue 15
+//! are checked instead.
 #![cfg(feature = "lanes")]
 
 use nalgebra::{Matrix2, Matrix3};
@@ -118,16 +120,24 @@ fn assert_one_lane_is_scalar<C: Controller + LaneControl + Clone>(
 ) -> LaneOutcome {
     let want = scalar_run(cfg, ctl.clone(), n, bbox);
     let got = lane_run::<f64, C>(&[cfg], &[ctl], n, bbox);
-    // Bit for bit (NaN, "not available", equals NaN).
+    assert_same(&got[0], &want, "one f64 lane");
+    want
+}
+
+/// Bit for bit (NaN, "not available", equals NaN).
+fn assert_same(got: &LaneOutcome, want: &LaneOutcome, what: &str) {
     let bits = |o: &LaneOutcome| o.metrics.available().map(|(_, v)| v.map(f64::to_bits));
     assert_eq!(
-        bits(&got[0]),
-        bits(&want),
-        "metrics of one f64 lane against the scalar run"
+        bits(got),
+        bits(want),
+        "{what}: metrics against the scalar run"
     );
-    assert_eq!(got[0].fault, want.fault);
-    assert_eq!(got[0].simulated_s.to_bits(), want.simulated_s.to_bits());
-    want
+    assert_eq!(got.fault, want.fault, "{what}: stop");
+    assert_eq!(
+        got.simulated_s.to_bits(),
+        want.simulated_s.to_bits(),
+        "{what}"
+    );
 }
 
 #[test]
@@ -227,6 +237,90 @@ fn one_f64_lane_stops_as_the_scalar_run() {
     );
 }
 
+/// Four wide lanes against four scalar runs, bit for bit.
+#[cfg(not(feature = "lanes-wide-math"))]
+fn assert_four_lanes_are_scalar<C: Controller + LaneControl + Clone>(
+    cfgs: &[SimConfig],
+    ctls: [C; 4],
+    n: u64,
+) -> Vec<LaneOutcome> {
+    let got = lane_run::<WideF64x4, C>(cfgs, &ctls, n, 2.8);
+    for (i, (cfg, ctl)) in cfgs.iter().zip(ctls).enumerate() {
+        let want = scalar_run(*cfg, ctl, n, 2.8);
+        assert_same(&got[i], &want, &format!("lane {i} of 4"));
+    }
+    got
+}
+
+#[test]
+#[cfg(not(feature = "lanes-wide-math"))]
+fn four_wide_lanes_are_four_scalar_runs_bit_for_bit() {
+    let n = 5000;
+    let cfgs = configs();
+    let gains = |k: f64| Maghenem {
+        kx: k,
+        ky: 0.7 * k,
+        ktheta: 1.3 * k,
+        as_printed: false,
+    };
+    assert_four_lanes_are_scalar(&cfgs, [gains(4.0), gains(3.1), gains(5.3), gains(4.7)], n);
+    let kan = |kx: f64| Kanayama {
+        kx,
+        ..Kanayama::default()
+    };
+    assert_four_lanes_are_scalar(&cfgs, [kan(4.0), kan(3.3), kan(2.1), kan(5.0)], n);
+    let st = |k2: f64| SuperTwisting {
+        k2,
+        ..SuperTwisting::default()
+    };
+    assert_four_lanes_are_scalar(&cfgs, [st(2.2), st(1.7), st(3.1), st(2.9)], n);
+    // The switching dnn-ism (chattering amplifies any last-bit difference), its variants, and
+    // a batch in which lanes stop at different times (the printed reading crosses its barrier).
+    let working = Reading::Working.options();
+    let w = |p: f64, rho: f64| dnn(p, working, WeightMode::Adaptive, rho);
+    assert_four_lanes_are_scalar(
+        &cfgs,
+        [w(280.0, 2.245), w(300.0, 2.0), w(250.0, 2.5), w(280.0, 1.9)],
+        n,
+    );
+    let b = dnn(280.0, bl(), WeightMode::Adaptive, 2.245);
+    assert_four_lanes_are_scalar(&cfgs, [b; 4], n);
+    let off = dnn(280.0, working, WeightMode::Off, 2.245);
+    assert_four_lanes_are_scalar(&cfgs, [off; 4], n);
+    let printed = |p: f64| dnn(p, Reading::AsPrinted.options(), WeightMode::Adaptive, 2.245);
+    let got = assert_four_lanes_are_scalar(
+        &cfgs,
+        [
+            printed(2800.0),
+            printed(280.0),
+            printed(1500.0),
+            printed(600.0),
+        ],
+        n,
+    );
+    let ends: Vec<f64> = got.iter().map(|o| o.simulated_s).collect();
+    assert!(
+        got[0].fault.is_some() && ends.iter().any(|t| *t != ends[0]),
+        "{ends:?}"
+    );
+    // Noise and saturation in every lane.
+    let noisy: Vec<SimConfig> = cfgs
+        .iter()
+        .enumerate()
+        .map(|(i, c)| SimConfig {
+            noise: Some(MeasurementNoise {
+                std: nalgebra::Vector3::new(1e-3, 1e-3, 2e-3),
+                seed: 9 + i as u64,
+            }),
+            saturation: Some((1.2 + 0.1 * i as f64, 2.5)),
+            ..*c
+        })
+        .collect();
+    assert_four_lanes_are_scalar(&noisy, [b; 4], n);
+    assert_four_lanes_are_scalar(&noisy, [gains(4.0); 4], n);
+}
+
+#[cfg(feature = "lanes-wide-math")]
 fn rel(a: f64, b: f64) -> f64 {
     if a == b {
         0.0
@@ -235,6 +329,7 @@ fn rel(a: f64, b: f64) -> f64 {
     }
 }
 
+#[cfg(feature = "lanes-wide-math")]
 fn metric_deviation(a: &Metrics, b: &Metrics) -> f64 {
     a.available()
         .iter()
@@ -248,6 +343,7 @@ fn metric_deviation(a: &Metrics, b: &Metrics) -> f64 {
 }
 
 /// Four wide lanes against four scalar runs: the worst relative metric deviation.
+#[cfg(feature = "lanes-wide-math")]
 /// Four wide lanes against four scalar runs: the worst relative metric deviation (infinite when
 /// a status differs).
 fn four_lanes_against_scalar<C: Controller + LaneControl + Clone>(ctls: [C; 4], n: u64) -> f64 {
@@ -266,6 +362,7 @@ fn four_lanes_against_scalar<C: Controller + LaneControl + Clone>(ctls: [C; 4], 
 }
 
 #[test]
+#[cfg(feature = "lanes-wide-math")]
 fn wide_lanes_of_controllers_without_switching_agree_to_1e_9() {
     let n = 20_000;
     let gains = |k: f64| Maghenem {
@@ -291,6 +388,7 @@ fn wide_lanes_of_controllers_without_switching_agree_to_1e_9() {
 }
 
 #[test]
+#[cfg(feature = "lanes-wide-math")]
 fn wide_lanes_of_switching_controllers_stay_close() {
     // Chattering amplifies last-bit differences: the super-twisting controller (sign held over
     // the period) stays close; the unit-vector switch of dnn-ism (eq. (20)) moves single runs

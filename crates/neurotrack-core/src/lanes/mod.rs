@@ -10,10 +10,13 @@
 //! scalar [`Simulator`](crate::Simulator) would report; the others go on.
 //!
 //! The equations are those of the scalar core, written once over `T: LaneReal` with the same
-//! nalgebra operations in the same order: with `T = f64` a lane is the scalar run bit for bit
-//! (tested against [`Simulator`](crate::Simulator) for every supported controller). With
-//! [`WideF64x4`] only `exp`, `sin` and `cos` differ: they are the `wide` crate's vectorised
-//! polynomials (about 1 ulp) instead of the platform's libm.
+//! nalgebra operations in the same order. The arithmetic of [`WideF64x4`] is lane-wise IEEE
+//! (correctly rounded, no fused operations) and `exp`, `sin`, `cos` are the scalar core's own,
+//! applied lane by lane, so every lane is the scalar run **bit for bit**, for every controller,
+//! the chattering ones included (tested against [`Simulator`](crate::Simulator) with one `f64`
+//! lane and with four lanes). The feature `lanes-wide-math` swaps in the `wide` crate's
+//! vectorised `exp` and `sin_cos` (about 1 ulp off libm); on an x86-64 baseline build they are
+//! slower than libm (docs/performance.md, "Lanes").
 //!
 //! Supported controllers ([`LaneControl`]): [`Maghenem`](crate::controllers::Maghenem) (30),
 //! [`Kanayama`](crate::controllers::Kanayama), [`SuperTwisting`](crate::controllers::SuperTwisting)

@@ -45,17 +45,40 @@ impl LaneReal for f64 {
     }
 }
 
-/// Four lanes: the `wide` crate's vectorised `sin_cos` and `exp` (simba maps `exp` lane by lane
-/// to libm; this uses `wide::f64x4::exp`).
+/// Four lanes. The arithmetic is lane-wise IEEE (correctly rounded, as the scalar path's), and by
+/// default `exp`, `sin`, `cos` are the scalar core's own functions applied lane by lane, so each
+/// lane is the scalar run bit for bit, for every controller (switching ones included). With the
+/// feature `lanes-wide-math` they are the `wide` crate's vectorised polynomials instead (about
+/// 1 ulp off libm): slower than the platform's libm on an x86-64 baseline build (SSE2), faster
+/// only where `wide` is compiled for AVX2 (docs/performance.md, "Lanes").
 impl LaneReal for WideF64x4 {
     #[inline(always)]
     fn lane_sin_cos(self) -> (Self, Self) {
-        let (s, c) = self.0.sin_cos();
-        (WideF64x4(s), WideF64x4(c))
+        #[cfg(feature = "lanes-wide-math")]
+        {
+            let (s, c) = self.0.sin_cos();
+            (WideF64x4(s), WideF64x4(c))
+        }
+        #[cfg(not(feature = "lanes-wide-math"))]
+        {
+            let a = self.0.to_array();
+            (
+                Self::from_fn(|i| crate::fmath::sin(a[i])),
+                Self::from_fn(|i| crate::fmath::cos(a[i])),
+            )
+        }
     }
     #[inline(always)]
     fn lane_exp(self) -> Self {
-        WideF64x4(self.0.exp())
+        #[cfg(feature = "lanes-wide-math")]
+        {
+            WideF64x4(self.0.exp())
+        }
+        #[cfg(not(feature = "lanes-wide-math"))]
+        {
+            let a = self.0.to_array();
+            Self::from_fn(|i| crate::fmath::exp(a[i]))
+        }
     }
     #[inline(always)]
     fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
@@ -69,6 +92,24 @@ mod tests {
     use simba::simd::SimdValue;
 
     #[test]
+    #[cfg(not(feature = "lanes-wide-math"))]
+    fn lane_transcendentals_are_the_scalar_ones() {
+        for k in 0..4000 {
+            let x = -60.0 + 0.03 * k as f64 + 1e-3;
+            let v = WideF64x4::from_fn(|i| x + 0.0071 * i as f64);
+            let (s, c) = v.lane_sin_cos();
+            let ex = v.lane_exp();
+            for i in 0..4 {
+                let xi = v.at(i);
+                assert_eq!(s.at(i).to_bits(), xi.lane_sin_cos().0.to_bits());
+                assert_eq!(c.at(i).to_bits(), xi.lane_sin_cos().1.to_bits());
+                assert_eq!(ex.at(i).to_bits(), xi.lane_exp().to_bits());
+            }
+        }
+    }
+
+    #[test]
+    #[cfg(feature = "lanes-wide-math")]
     fn wide_transcendentals_agree_with_libm_to_a_few_ulp() {
         // sin, cos on the range the models see (headings of tens of rad), exp on the sigmoid
         // exponents (|c^T e| up to ~50 in the paper's configuration).
