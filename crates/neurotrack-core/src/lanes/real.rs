@@ -89,6 +89,7 @@ impl LaneReal for WideF64x4 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(feature = "lanes-wide-math")]
     use simba::simd::SimdValue;
 
     #[test]
