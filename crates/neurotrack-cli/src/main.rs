@@ -140,6 +140,11 @@ enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         jobs: Option<usize>,
+        /// Runs stepped at once per thread: 4 (the default) runs the controllers that have a
+        /// lane form four at a time in SIMD lanes, 1 one at a time; the results are the same
+        /// bit for bit.
+        #[arg(long, default_value_t = 4)]
+        lanes: u64,
         /// Write into a folder that holds files not written by neurotrack (they are kept).
         #[arg(long)]
         force: bool,
@@ -379,10 +384,12 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             shard,
             shards,
             jobs,
+            lanes,
             force,
         } => {
             use neurotrack::output::{Command as Out, OutputDir};
             use neurotrack::sweep::{parse_shard, run_sweep, shard_from_env, write_outputs_into};
+            let lanes = neurotrack::sweep::LaneWidth::from_count(lanes, "--lanes")?;
             let spec = neurotrack::sweep::SweepSpec::from_file(&config)?;
             let shard = match (shard, shards) {
                 (Some(s), _) => Some(parse_shard(&s)?),
@@ -410,6 +417,7 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
                     jobs,
                     shard,
                     progress: &bar,
+                    lanes,
                 },
             )?;
             write_outputs_into(&dir, &outcome, Some(&progress::cancel_token()))?;

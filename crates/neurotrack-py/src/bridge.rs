@@ -273,12 +273,14 @@ pub fn sweep(
     spec: &SweepSpec,
     jobs: Option<usize>,
     shard: Option<(usize, usize)>,
+    lanes: u64,
     progress: &dyn Progress,
 ) -> Result<SweepOutcome, Error> {
     let opts = SweepOptions {
         jobs,
         shard,
         progress,
+        lanes: neurotrack::sweep::LaneWidth::from_count(lanes, "lanes")?,
     };
     neurotrack::sweep::run_sweep(spec, &opts)
 }

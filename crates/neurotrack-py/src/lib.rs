@@ -517,12 +517,13 @@ impl PySweepSpec {
 
 /// The columns of a sweep's runs and its summaries.
 #[pyfunction]
-#[pyo3(signature = (spec, jobs=None, shard=None))]
+#[pyo3(signature = (spec, jobs=None, shard=None, lanes=4))]
 fn sweep<'py>(
     py: Python<'py>,
     spec: PyRef<'py, PySweepSpec>,
     jobs: Option<usize>,
     shard: Option<&Bound<'py, PyAny>>,
+    lanes: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let shard = match shard {
         None => None,
@@ -536,7 +537,7 @@ fn sweep<'py>(
     };
     let spec_ref = &spec.inner;
     let outcome = detach_cancellable(py, |progress| {
-        bridge::sweep(spec_ref, jobs, shard, progress)
+        bridge::sweep(spec_ref, jobs, shard, lanes, progress)
     })?;
     let rows = &outcome.rows;
     let d = PyDict::new(py);

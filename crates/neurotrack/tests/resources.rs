@@ -95,6 +95,7 @@ fn merge_checks_claimed_counts_against_the_files() {
             jobs: Some(1),
             shard: None,
             progress: &neurotrack::NoProgress,
+            ..Default::default()
         },
     )
     .unwrap();

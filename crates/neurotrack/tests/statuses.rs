@@ -102,6 +102,7 @@ params = { "initial_pose.x" = { uniform = [1.0, 1.02] } }
             jobs: Some(1),
             shard: None,
             progress: &neurotrack::NoProgress,
+            ..Default::default()
         },
     )
     .unwrap();

@@ -2,7 +2,8 @@
 //! bad sweep files.
 
 use neurotrack::sweep::{
-    merge, parse_shard, run_sweep, write_outputs, ParamValue, SweepOptions, SweepOutcome, SweepSpec,
+    merge, parse_shard, run_sweep, write_outputs, LaneWidth, ParamValue, SweepOptions,
+    SweepOutcome, SweepSpec,
 };
 use neurotrack::{ControllerKind, RunStatus};
 use neurotrack::{Error, Scenario};
@@ -479,6 +480,86 @@ fn example_sweep_files_load() {
 /// The first samples of `sweeps/paper-mc.toml` (shortened to 2 s): one row per (sample,
 /// controller) in order, and every row is what a direct run of that sample's scenario gives
 /// (status and all eight metrics), or `invalid` exactly when the direct run is refused.
+/// Every controller, 7 samples (a partial last batch of lanes), samples broken for all
+/// controllers (Assumption 1) or for dnn-ism only (its initial barrier), initial poses and gains
+/// that differ within a batch.
+const LANES_MC: &str = r#"
+name = "lanes"
+base = "paper"
+controllers = ["dnn-ism", "dnn-ism-bl", "ism", "c30", "kanayama", "super-twisting", "fosm", "approx-lin"]
+duration = 3.0
+[monte_carlo]
+samples = 7
+seed = 5
+[monte_carlo.params]
+"disturbance.d1.sines.0.amp" = { choice = [0.1, 0.3, 0.5, 0.8] }
+"disturbance.d2.sines.0.amp" = { uniform = [0.0, 0.6] }
+"initial_pose.x" = { normal = [1.01, 0.01] }
+"initial_pose.theta" = { uniform = [1.4, 1.75] }
+"controllers.c30.kx" = { uniform = [2.0, 6.0] }
+"#;
+
+#[test]
+fn lanes_of_four_give_the_rows_of_one_run_at_a_time_bit_for_bit() {
+    let s = spec(LANES_MC);
+    let with = |lanes, jobs| {
+        run_sweep(
+            &s,
+            &SweepOptions {
+                jobs: Some(jobs),
+                lanes,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+    };
+    let one = with(LaneWidth::One, 1);
+    let statuses: std::collections::BTreeSet<_> = one.rows.iter().map(|r| r.status).collect();
+    assert!(
+        statuses.contains(&RunStatus::Ok) && statuses.contains(&RunStatus::Invalid),
+        "{statuses:?}"
+    );
+    let csv = one.runs_csv().unwrap();
+    for jobs in [1, 2] {
+        let four = with(LaneWidth::Four, jobs);
+        assert_eq!(four.runs_csv().unwrap(), csv, "lanes 4, jobs {jobs}");
+        assert_eq!(four.summary_json(), one.summary_json());
+    }
+    // A shard's batches hold other samples than the whole sweep's: the same rows still.
+    let shard = run_sweep(
+        &s,
+        &SweepOptions {
+            jobs: Some(2),
+            shard: Some((1, 2)),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let want: Vec<_> = one.rows.iter().filter(|r| r.sample % 2 == 1).collect();
+    assert_eq!(
+        format!("{:?}", shard.rows.iter().collect::<Vec<_>>()),
+        format!("{want:?}")
+    );
+}
+
+#[test]
+fn a_lane_width_other_than_1_or_4_is_refused() {
+    for n in [0, 2, 3, 8] {
+        match LaneWidth::from_count(n, "--lanes") {
+            Err(Error::Config { field, rule }) => {
+                assert_eq!(field, "--lanes");
+                assert!(rule.contains("1") && rule.contains("4"), "{rule}");
+            }
+            other => panic!("{n}: {other:?}"),
+        }
+    }
+    assert_eq!(
+        LaneWidth::from_count(4, "--lanes").unwrap(),
+        LaneWidth::Four
+    );
+    assert_eq!(LaneWidth::from_count(1, "--lanes").unwrap().get(), 1);
+}
+
 #[test]
 fn paper_mc_prefix_matches_direct_runs() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/paper-mc.toml");

@@ -6,7 +6,7 @@
 //! such runs at once: every per-run quantity is a lane of a [`LaneReal`] (`f64` for one lane,
 //! simba's [`WideF64x4`] for four), the time-only quantities (the reference at the three RK4
 //! times) are computed once per step for all lanes, and branches are per-lane masks. A lane that
-//! stops (a fault, the divergence bound, blow-up) is retired with exactly the [`SimFault`] the
+//! stops (a fault, the divergence bound, blow-up) is retired with exactly the [`SimFault`](crate::SimFault) the
 //! scalar [`Simulator`](crate::Simulator) would report; the others go on.
 //!
 //! The equations are those of the scalar core, written once over `T: LaneReal` with the same

@@ -290,6 +290,7 @@ def sweep(
     spec: SweepSpec,
     jobs: Optional[int] = None,
     shard: Union[None, str, Tuple[int, int]] = None,
+    lanes: int = 4,
 ) -> SweepResult:
     """Run a grid or Monte-Carlo sweep in parallel, as ``neurotrack sweep`` does (nothing written).
 
@@ -297,11 +298,13 @@ def sweep(
         spec: the sweep (:meth:`SweepSpec.from_file` / :meth:`SweepSpec.from_toml`).
         jobs: worker threads (default: all cores).
         shard: only shard ``i`` of ``N`` (0-based): ``"i/N"`` or ``(i, N)``.
+        lanes: runs stepped at once per thread, ``4`` (SIMD lanes, the default) or ``1``, as
+            ``--lanes``; the results are the same bit for bit.
 
     The GIL is released; Ctrl-C cancels between chunks of about ``2 * jobs`` samples.
     The rows and summary are the same as the CLI's runs.csv and summary.json.
     """
-    d = _native.sweep(spec, jobs, shard)
+    d = _native.sweep(spec, jobs, shard, lanes)
     runs = {k: d[k] for k in ("sample", "controller", "status", "message", "params", "metrics")}
     return SweepResult(runs, _json.loads(d["summary_json"]), d["summary_md"], tuple(d["shard"]))
 

@@ -161,8 +161,9 @@ def sweep(
     spec: SweepSpec,
     jobs: Optional[int] = None,
     shard: Union[None, str, Tuple[int, int]] = None,
+    lanes: int = 4,
 ) -> SweepResult:
-    """Run a sweep in parallel (GIL released, Ctrl-C between chunks)."""
+    """Run a sweep in parallel (GIL released, Ctrl-C between chunks); ``lanes`` 4 or 1."""
 
 def paper(out_dir: _Path, force: bool = False, duration: Optional[float] = None) -> Dict[str, Any]:
     """Reproduce the paper into ``out_dir`` (the CLI's output-folder rules)."""

@@ -55,6 +55,7 @@
 //! The summary is computed from the rows alone ([`summarize`]), so a sharded sweep merged with
 //! [`merge`] gives byte-identical `runs.csv`, `summary.json` and `summary.md` to an unsharded run.
 
+mod lanes;
 mod merge;
 mod params;
 mod run;
@@ -63,6 +64,7 @@ mod shard;
 mod spec;
 mod summary;
 
+pub use lanes::LaneWidth;
 pub use merge::{
     merge, merge_into, outcome_from_rows, write_outputs, write_outputs_into, ShardInfo, SweepJson,
     SweepMeta, SWEEP_JSON_FORMAT,

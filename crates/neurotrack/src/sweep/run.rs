@@ -1,7 +1,9 @@
 //! Running a sweep: every (sample, controller) of a shard, in parallel.
 
 use super::cfg_err;
+use super::lanes::{run_batch, BatchRun, LaneWidth};
 use super::merge::{outcome_from_rows, SweepMeta};
+use super::params::ParamValue;
 use super::runs::RunRow;
 use super::shard::check_shard;
 use super::spec::SweepSpec;
@@ -9,7 +11,7 @@ use super::summary::Summary;
 use crate::controllers::ControllerKind;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
-use crate::runner::{run_checked, RunOptions};
+use crate::runner::{run_checked, MetricsJson, RunOptions};
 use crate::scenario::{Checked, ScanCache, Scenario};
 use crate::status::RunStatus;
 
@@ -22,6 +24,9 @@ pub struct SweepOptions<'a> {
     pub shard: Option<(usize, usize)>,
     /// Progress over this shard's runs, and cancellation (also polled inside each run).
     pub progress: &'a dyn Progress,
+    /// Runs stepped at once per thread ([`LaneWidth::Four`] by default; the results are the same
+    /// bit for bit with [`LaneWidth::One`]).
+    pub lanes: LaneWidth,
 }
 
 impl Default for SweepOptions<'_> {
@@ -30,6 +35,7 @@ impl Default for SweepOptions<'_> {
             jobs: None,
             shard: None,
             progress: &crate::progress::NoProgress,
+            lanes: LaneWidth::default(),
         }
     }
 }
@@ -39,6 +45,7 @@ impl std::fmt::Debug for SweepOptions<'_> {
         f.debug_struct("SweepOptions")
             .field("jobs", &self.jobs)
             .field("shard", &self.shard)
+            .field("lanes", &self.lanes)
             .finish_non_exhaustive()
     }
 }
@@ -67,7 +74,23 @@ impl Progress for CancelOnly<'_> {
     }
 }
 
-type Outcome = (RunStatus, [Option<f64>; 8], Option<String>);
+/// A run's status, metrics (in [`super::METRICS`] order) and message.
+pub(super) type Outcome = (RunStatus, [Option<f64>; 8], Option<String>);
+
+/// A run's outcome from its status, metrics and message (an empty message is none).
+pub(super) fn outcome_of(status: RunStatus, m: &MetricsJson, message: Option<String>) -> Outcome {
+    let metrics = [
+        m.rms_e,
+        m.max_e,
+        m.iae,
+        m.ise,
+        m.itae,
+        m.effort,
+        m.tv_omega_per_s,
+        m.final_e,
+    ];
+    (status, metrics, message.filter(|s| !s.is_empty()))
+}
 
 fn run_one(
     scn: &Scenario,
@@ -88,20 +111,7 @@ fn run_one(
         )
     }));
     Ok(match res {
-        Ok(Ok(r)) => {
-            let m = r.metrics;
-            let metrics = [
-                m.rms_e,
-                m.max_e,
-                m.iae,
-                m.ise,
-                m.itae,
-                m.effort,
-                m.tv_omega_per_s,
-                m.final_e,
-            ];
-            (r.status, metrics, r.message.filter(|s| !s.is_empty()))
-        }
+        Ok(Ok(r)) => outcome_of(r.status, &r.metrics, r.message),
         Ok(Err(Error::Cancelled)) => return Err(Error::Cancelled),
         Ok(Err(e)) => (RunStatus::Invalid, [None; 8], Some(e.to_string())),
         Err(p) => {
@@ -165,6 +175,53 @@ fn check_per_controller(scn: &Scenario, cache: &ScanCache) -> Result<Checks> {
     }
 }
 
+/// A sample's index, parameters, and its scenario with its checks (or why it is invalid).
+type Built = (usize, Vec<ParamValue>, Result<(Scenario, Checks)>);
+
+/// The outcomes of controller `c` on the samples of one chunk, in their order: a batch of lanes
+/// where `lanes` applies to `c` and the runs can share one, else one run at a time.
+fn chunk_outcomes(
+    built: &[Built],
+    c: ControllerKind,
+    lanes: LaneWidth,
+    progress: &dyn Progress,
+) -> Result<Vec<Outcome>> {
+    let mut outcomes: Vec<Option<Outcome>> = vec![None; built.len()];
+    let mut runnable: Vec<(usize, BatchRun)> = Vec::with_capacity(built.len());
+    for (j, (_, _, b)) in built.iter().enumerate() {
+        match b {
+            Ok((scn, checks)) => match checks.for_controller(c) {
+                Ok(checked) => runnable.push((j, (scn, checked))),
+                Err(msg) => {
+                    outcomes[j] = Some((RunStatus::Invalid, [None; 8], Some(msg.to_string())))
+                }
+            },
+            Err(e) => outcomes[j] = Some((RunStatus::Invalid, [None; 8], Some(e.to_string()))),
+        }
+    }
+    let runs: Vec<BatchRun> = runnable.iter().map(|(_, r)| *r).collect();
+    let batched = match lanes.applies_to(c) && !runs.is_empty() {
+        true => run_batch(c, &runs, progress).transpose()?,
+        false => None,
+    };
+    match batched {
+        Some(done) => {
+            for ((j, _), o) in runnable.iter().zip(done) {
+                outcomes[*j] = Some(o);
+            }
+        }
+        None => {
+            for (j, (scn, checked)) in &runnable {
+                outcomes[*j] = Some(run_one(scn, checked, c, progress)?);
+            }
+        }
+    }
+    Ok(outcomes
+        .into_iter()
+        .map(|o| o.expect("every sample has an outcome"))
+        .collect())
+}
+
 /// Run the samples of a sweep (or of one shard) in parallel: one run per (sample, controller),
 /// no time series kept. Fails with [`Error::Cancelled`] when `opts.progress` asks it to stop.
 pub fn run_sweep(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepOutcome> {
@@ -182,45 +239,49 @@ pub fn run_sweep(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepOutcome> 
     let progress = opts.progress;
     progress.start((samples.len() * controllers.len()) as u64, spec.name());
     let cache = ScanCache::default();
+    let width = opts.lanes.get();
     let rows: Result<Vec<Vec<RunRow>>> = pool.install(|| {
         samples
-            .par_iter()
-            .map(|&i| -> Result<Vec<RunRow>> {
-                let params = spec.sample_params(i);
-                let built = spec
-                    .scenario_with(&params)
-                    .and_then(|s| check_per_controller(&s, &cache).map(|c| (s, c)));
-                let row = |(status, metrics, message): Outcome, c: ControllerKind| RunRow {
-                    sample: i,
-                    controller: c,
-                    params: params.clone(),
-                    status,
-                    metrics,
-                    message,
-                };
-                match &built {
-                    Ok((scn, checks)) => controllers
-                        .par_iter()
-                        .map(|&c| {
-                            if progress.cancelled() {
-                                return Err(Error::Cancelled);
-                            }
-                            let outcome = match checks.for_controller(c) {
-                                Ok(checked) => run_one(scn, checked, c, progress)?,
-                                Err(msg) => (RunStatus::Invalid, [None; 8], Some(msg.to_string())),
-                            };
-                            progress.inc(1);
-                            Ok(row(outcome, c))
-                        })
-                        .collect(),
-                    Err(e) => {
-                        progress.inc(controllers.len() as u64);
-                        Ok(controllers
-                            .iter()
-                            .map(|&c| row((RunStatus::Invalid, [None; 8], Some(e.to_string())), c))
-                            .collect())
+            .par_chunks(width)
+            .map(|chunk| -> Result<Vec<RunRow>> {
+                // Every sample of the chunk: its parameters, scenario and checks.
+                let built: Vec<_> = chunk
+                    .iter()
+                    .map(|&i| {
+                        let params = spec.sample_params(i);
+                        let built = spec
+                            .scenario_with(&params)
+                            .and_then(|s| check_per_controller(&s, &cache).map(|c| (s, c)));
+                        (i, params, built)
+                    })
+                    .collect();
+                // Per controller, the outcome of every sample of the chunk.
+                let by_controller: Vec<Vec<Outcome>> = controllers
+                    .par_iter()
+                    .map(|&c| {
+                        if progress.cancelled() {
+                            return Err(Error::Cancelled);
+                        }
+                        let outcomes = chunk_outcomes(&built, c, opts.lanes, progress)?;
+                        progress.inc(outcomes.len() as u64);
+                        Ok(outcomes)
+                    })
+                    .collect::<Result<_>>()?;
+                let mut rows = Vec::with_capacity(built.len() * controllers.len());
+                for (j, (i, params, _)) in built.iter().enumerate() {
+                    for (k, &c) in controllers.iter().enumerate() {
+                        let (status, metrics, message) = by_controller[k][j].clone();
+                        rows.push(RunRow {
+                            sample: *i,
+                            controller: c,
+                            params: params.clone(),
+                            status,
+                            metrics,
+                            message,
+                        });
                     }
                 }
+                Ok(rows)
             })
             .collect()
     });

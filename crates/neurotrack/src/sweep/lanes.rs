@@ -1,0 +1,183 @@
+//! The runs of a sweep in batches of lanes ([`neurotrack_core::lanes`]): up to four scenarios of
+//! one controller stepped in lockstep, each lane the scalar run bit for bit.
+
+use super::run::{outcome_of, Outcome};
+use crate::controllers::ControllerKind;
+use crate::error::{Error, Result};
+use crate::progress::Progress;
+use crate::runner::{MetricsJson, MAX_BBOX_SAMPLES};
+use crate::scenario::{Checked, Scenario};
+use crate::status::RunStatus;
+use neurotrack_core::controllers::DnnIsm;
+use neurotrack_core::lanes::{
+    LaneConfig, LaneControl, LaneOutcome, LaneRunner, LaneSimulator, WideF64x4, MAX_LANES,
+};
+use neurotrack_core::SimConfig;
+
+/// How many runs a sweep steps at once per thread.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LaneWidth {
+    /// One run at a time (the scalar simulator).
+    One,
+    /// Four runs of the same controller in lockstep, in `WideF64x4` lanes, where the controller
+    /// has a lane form (`dnn-ism`, `dnn-ism-bl`, `ism`, `c30`, `kanayama`, `super-twisting`);
+    /// the others run one at a time. The default: every lane is the scalar run bit for bit, so
+    /// the results are the same as with [`LaneWidth::One`].
+    #[default]
+    Four,
+}
+
+impl LaneWidth {
+    /// The number of lanes (`1` or `4`).
+    pub const fn get(self) -> usize {
+        match self {
+            LaneWidth::One => 1,
+            LaneWidth::Four => 4,
+        }
+    }
+
+    /// The width with `n` lanes: `1` or `4`, else a configuration error naming `field`.
+    pub fn from_count(n: u64, field: &str) -> Result<Self> {
+        match n {
+            1 => Ok(LaneWidth::One),
+            4 => Ok(LaneWidth::Four),
+            _ => Err(Error::config(
+                field,
+                format!("must be 1 (one run at a time) or 4 (four runs in lockstep), not {n}"),
+            )),
+        }
+    }
+
+    /// Whether `kind` runs in lanes at this width.
+    pub fn applies_to(self, kind: ControllerKind) -> bool {
+        self == LaneWidth::Four
+            && matches!(
+                kind,
+                ControllerKind::DnnIsm
+                    | ControllerKind::DnnIsmBl
+                    | ControllerKind::Ism
+                    | ControllerKind::C30
+                    | ControllerKind::Kanayama
+                    | ControllerKind::SuperTwisting
+            )
+    }
+}
+
+/// One run of a batch: its scenario, validated.
+pub(super) type BatchRun<'a> = (&'a Scenario, &'a Checked);
+
+/// Run `runs` (at most 4) of `kind` as one batch, a partial batch padded with copies of its last
+/// run (whose results are dropped). `None` when they cannot share a batch (different references,
+/// steps, windows or controller structure): the caller runs them one at a time. A run whose
+/// controller cannot be built is `invalid`, as in a scalar run. Fails only when cancelled.
+pub(super) fn run_batch(
+    kind: ControllerKind,
+    runs: &[BatchRun],
+    progress: &dyn Progress,
+) -> Option<Result<Vec<Outcome>>> {
+    let (scn0, _) = runs.first()?;
+    let shape = |s: &Scenario| {
+        let n = (s.duration / s.dt).round() as u64;
+        let t_end = n as f64 * s.dt;
+        let window = if s.window_start < t_end {
+            s.window_start
+        } else {
+            0.0
+        };
+        (n, s.dt.to_bits(), window.to_bits())
+    };
+    let same = runs.len() <= 4
+        && runs
+            .iter()
+            .all(|(s, _)| s.reference == scn0.reference && shape(s) == shape(scn0));
+    if !same {
+        return None;
+    }
+    match kind {
+        ControllerKind::C30 => batch(runs, progress, |s, _| Ok(s.controllers.c30)),
+        ControllerKind::Kanayama => batch(runs, progress, |s, _| Ok(s.controllers.kanayama)),
+        ControllerKind::SuperTwisting => {
+            batch(runs, progress, |s, _| Ok(s.controllers.super_twisting))
+        }
+        ControllerKind::DnnIsm | ControllerKind::DnnIsmBl | ControllerKind::Ism => {
+            batch::<DnnIsm>(runs, progress, |s, c| s.dnn_ism(kind, c).map(|(d, _)| d))
+        }
+        ControllerKind::Fosm | ControllerKind::ApproxLin => None,
+    }
+}
+
+fn batch<C: LaneControl + Clone>(
+    runs: &[BatchRun],
+    progress: &dyn Progress,
+    build: impl Fn(&Scenario, &Checked) -> Result<C>,
+) -> Option<Result<Vec<Outcome>>> {
+    let mut outcomes: Vec<Option<Outcome>> = vec![None; runs.len()];
+    let mut lanes: Vec<(usize, C, SimConfig)> = Vec::with_capacity(4);
+    for (j, (scn, checked)) in runs.iter().enumerate() {
+        match build(scn, checked) {
+            Ok(ctl) => lanes.push((j, ctl, scn.sim_config().expect("validated by check()"))),
+            Err(e) => outcomes[j] = Some((RunStatus::Invalid, [None; 8], Some(e.to_string()))),
+        }
+    }
+    if let Some(last) = lanes.last().cloned() {
+        let live = lanes.len();
+        while lanes.len() < 4 {
+            lanes.push(last.clone());
+        }
+        let ctls: Vec<C> = lanes.iter().map(|(_, c, _)| c.clone()).collect();
+        let cfgs: Vec<SimConfig> = lanes.iter().map(|(_, _, c)| *c).collect();
+        let scn = runs[0].0;
+        let ended = match simulate(scn, &ctls, &cfgs, progress)? {
+            Ok(o) => o,
+            Err(e) => return Some(Err(e)),
+        };
+        for ((j, _, _), o) in lanes.iter().zip(ended).take(live) {
+            outcomes[*j] = Some(lane_outcome(&o));
+        }
+    }
+    Some(Ok(outcomes
+        .into_iter()
+        .map(|o| o.expect("every run has an outcome"))
+        .collect()))
+}
+
+/// The closed loop of four lanes, as `runner::simulate_into` runs one (the same step count,
+/// metrics window and divergence rule); `None` when the controllers or configurations cannot
+/// share lanes.
+fn simulate<C: LaneControl>(
+    scn: &Scenario,
+    ctls: &[C],
+    cfgs: &[SimConfig],
+    progress: &dyn Progress,
+) -> Option<Result<[LaneOutcome; MAX_LANES]>> {
+    let ctl = C::gather::<WideF64x4>(ctls)?;
+    let cfg = LaneConfig::<WideF64x4>::gather(cfgs)?;
+    let n_steps = (scn.duration / scn.dt).round() as u64;
+    let t_end = n_steps as f64 * scn.dt;
+    let window_start = if scn.window_start < t_end {
+        scn.window_start
+    } else {
+        0.0
+    };
+    let path = scn.path().expect("validated by check()");
+    let bbox_step = (t_end / MAX_BBOX_SAMPLES).max(scn.dt);
+    let bbox_diagonal = neurotrack_core::reference_bbox_diagonal(&path, t_end, bbox_step);
+    let mut sim = LaneSimulator::new(path, ctl, cfg);
+    let runner = LaneRunner {
+        n_steps,
+        window_start,
+        bbox_diagonal,
+    };
+    Some(
+        runner
+            .run(&mut sim, |_| !progress.cancelled())
+            .ok_or(Error::Cancelled),
+    )
+}
+
+/// A lane's end as a sweep row's status, metrics and message (as a scalar run's).
+fn lane_outcome(o: &LaneOutcome) -> Outcome {
+    let status = o.fault.as_ref().map_or(RunStatus::Ok, RunStatus::from);
+    let message = o.fault.map(|f| f.to_string());
+    outcome_of(status, &MetricsJson::from(o.metrics), message)
+}
