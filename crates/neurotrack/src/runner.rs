@@ -448,6 +448,34 @@ pub fn simulate<C: Controller + Reporting>(
     })
 }
 
+/// The time grid of a validated scenario's run: its steps, horizon and metrics window.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct RunGrid {
+    /// `duration / dt`, rounded (a whole number within 1e-9, by [`check_steps`]).
+    pub n_steps: u64,
+    /// `n_steps dt`.
+    pub t_end: f64,
+    /// The start of the metrics window: the scenario's, or 0 when it is not before `t_end`.
+    pub window_start: f64,
+}
+
+impl RunGrid {
+    pub(crate) fn of(scn: &Scenario) -> Self {
+        let n_steps = (scn.duration / scn.dt).round() as u64;
+        let t_end = n_steps as f64 * scn.dt;
+        let window_start = if scn.window_start < t_end {
+            scn.window_start
+        } else {
+            0.0
+        };
+        Self {
+            n_steps,
+            t_end,
+            window_start,
+        }
+    }
+}
+
 /// [`simulate`] with the rows, if kept, going to `sink` (one dynamic call per row).
 fn simulate_into<C: Controller + Reporting>(
     scn: &Scenario,
@@ -457,13 +485,11 @@ fn simulate_into<C: Controller + Reporting>(
     mut sink: Option<&mut dyn SeriesSink>,
 ) -> Result<RunResult> {
     let cfg = scn.sim_config().expect("validated by check()");
-    let n_steps = (scn.duration / scn.dt).round() as u64;
-    let t_end = n_steps as f64 * scn.dt;
-    let window_start = if scn.window_start < t_end {
-        scn.window_start
-    } else {
-        0.0
-    };
+    let RunGrid {
+        n_steps,
+        t_end,
+        window_start,
+    } = RunGrid::of(scn);
     let mut result = RunResult {
         preset: scn.name.clone(),
         controller: kind,

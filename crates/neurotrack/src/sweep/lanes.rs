@@ -5,7 +5,7 @@ use super::run::{outcome_of, Outcome};
 use crate::controllers::ControllerKind;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
-use crate::runner::{MetricsJson, MAX_BBOX_SAMPLES};
+use crate::runner::{MetricsJson, RunGrid, MAX_BBOX_SAMPLES};
 use crate::scenario::{Checked, Scenario};
 use crate::status::RunStatus;
 use neurotrack_core::controllers::DnnIsm;
@@ -77,14 +77,8 @@ pub(super) fn run_batch(
 ) -> Option<Result<Vec<Outcome>>> {
     let (scn0, _) = runs.first()?;
     let shape = |s: &Scenario| {
-        let n = (s.duration / s.dt).round() as u64;
-        let t_end = n as f64 * s.dt;
-        let window = if s.window_start < t_end {
-            s.window_start
-        } else {
-            0.0
-        };
-        (n, s.dt.to_bits(), window.to_bits())
+        let g = RunGrid::of(s);
+        (g.n_steps, s.dt.to_bits(), g.window_start.to_bits())
     };
     let same = runs.len() <= 4
         && runs
@@ -152,13 +146,11 @@ fn simulate<C: LaneControl>(
 ) -> Option<Result<[LaneOutcome; MAX_LANES]>> {
     let ctl = C::gather::<WideF64x4>(ctls)?;
     let cfg = LaneConfig::<WideF64x4>::gather(cfgs)?;
-    let n_steps = (scn.duration / scn.dt).round() as u64;
-    let t_end = n_steps as f64 * scn.dt;
-    let window_start = if scn.window_start < t_end {
-        scn.window_start
-    } else {
-        0.0
-    };
+    let RunGrid {
+        n_steps,
+        t_end,
+        window_start,
+    } = RunGrid::of(scn);
     let path = scn.path().expect("validated by check()");
     let bbox_step = (t_end / MAX_BBOX_SAMPLES).max(scn.dt);
     let bbox_diagonal = neurotrack_core::reference_bbox_diagonal(&path, t_end, bbox_step);
