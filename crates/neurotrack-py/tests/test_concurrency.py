@@ -131,6 +131,11 @@ def test_sweep_equals_the_cli(cli, tmp_path):
     want = json.loads((out / "summary.json").read_text())
     res = nt.sweep(nt.SweepSpec.from_file(f), jobs=2)
     assert res.summary == want
+    # One run at a time gives the same rows as the default four SIMD lanes.
+    one = nt.sweep(nt.SweepSpec.from_file(f), jobs=2, lanes=1)
+    assert one.summary == want
+    for k, col in res.runs["metrics"].items():
+        assert [repr(float(x)) for x in one.runs["metrics"][k]] == [repr(float(x)) for x in col], k
     assert res.summary_md == (out / "summary.md").read_text()
     with open(out / "runs.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))

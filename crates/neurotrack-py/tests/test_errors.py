@@ -208,6 +208,12 @@ def test_sweep_errors(cli, tmp_path):
     with pytest.raises(nt.ConfigError) as e:
         nt.sweep(spec, jobs=0)
     assert e.value.field == "jobs"
+    for lanes in (0, 3, 8):
+        with pytest.raises(nt.ConfigError) as e:
+            nt.sweep(spec, lanes=lanes)
+        assert e.value.field == "lanes" and "1" in str(e.value) and "4" in str(e.value)
+    msg = cli_error(cli, "sweep", "--config", str(f), "--lanes", "3", "--out", str(tmp_path / "o"))
+    assert "--lanes" in msg and "must be 1" in msg
 
 
 def test_bad_python_types():
