@@ -114,15 +114,18 @@ fn run_one(
         Ok(Ok(r)) => outcome_of(r.status, &r.metrics, r.message),
         Ok(Err(Error::Cancelled)) => return Err(Error::Cancelled),
         Ok(Err(e)) => (RunStatus::Invalid, [None; 8], Some(e.to_string())),
-        Err(p) => {
-            let msg = p
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_else(|| "panic".into());
-            (RunStatus::Panicked, [None; 8], Some(msg))
-        }
+        Err(p) => panicked(p.as_ref()),
     })
+}
+
+/// The outcome of a run that panicked: status `panicked`, the panic's message.
+fn panicked(p: &(dyn std::any::Any + Send)) -> Outcome {
+    let msg = p
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_else(|| "panic".into());
+    (RunStatus::Panicked, [None; 8], Some(msg))
 }
 
 /// The validation of one sample's scenario, per controller.
@@ -201,7 +204,11 @@ fn chunk_outcomes(
     }
     let runs: Vec<BatchRun> = runnable.iter().map(|(_, r)| *r).collect();
     let batched = match lanes.applies_to(c) && !runs.is_empty() {
-        true => run_batch(c, &runs, progress).transpose()?,
+        // A panic in a batch makes each of its runs `panicked`, as in a run of its own.
+        true => std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            run_batch(c, &runs, progress).transpose()
+        }))
+        .unwrap_or_else(|p| Ok(Some(vec![panicked(p.as_ref()); runs.len()])))?,
         false => None,
     };
     match batched {
