@@ -40,6 +40,16 @@
 //! pose, or a gain of `controllers.c30`) makes only the runs of the controllers using it `invalid`;
 //! the others run the sample.
 //!
+//! # Lanes
+//!
+//! The samples run in chunks of four ([`SweepOptions::lanes`], [`LaneWidth::Four`] by default;
+//! `--lanes` on the command line). In a chunk, each controller that has a lane form (dnn-ism,
+//! dnn-ism-bl, ism, c30, kanayama, super-twisting) runs its valid samples as one batch of
+//! [`neurotrack_core::lanes`], padded to four with copies of the last; runs that cannot share a
+//! batch (different references, steps or controller structure) and the other controllers run one
+//! at a time. Every lane is the scalar run bit for bit, so the rows do not depend on the lane
+//! width, the batches or the shard split.
+//!
 //! # Outputs
 //!
 //! * `runs.csv`: one row per run, sorted by (sample, controller order of the sweep file), columns
