@@ -418,3 +418,20 @@ fn wide_lanes_of_switching_controllers_stay_close() {
     }
     assert!(same >= 3, "{same} of 4 statuses agree");
 }
+
+#[test]
+fn gather_takes_exactly_one_item_per_lane() {
+    let cfgs = configs();
+    assert!(LaneConfig::<WideF64x4>::gather(&[]).is_none());
+    assert!(LaneConfig::<WideF64x4>::gather(&cfgs[..3]).is_none());
+    assert!(LaneConfig::<WideF64x4>::gather(&cfgs).is_some());
+    let ctls = [Maghenem::paper(); 5];
+    assert!(Maghenem::gather::<WideF64x4>(&ctls[..3]).is_none());
+    assert!(Maghenem::gather::<WideF64x4>(&ctls).is_none());
+    assert!(Maghenem::gather::<WideF64x4>(&ctls[..4]).is_some());
+    assert!(Kanayama::gather::<WideF64x4>(&[]).is_none());
+    assert!(SuperTwisting::gather::<f64>(&[SuperTwisting::default(); 2]).is_none());
+    let d = dnn(280.0, bl(), WeightMode::Adaptive, 2.245);
+    assert!(DnnIsm::gather::<WideF64x4>(&[d; 3]).is_none());
+    assert!(DnnIsm::gather::<WideF64x4>(&[]).is_none());
+}

@@ -190,8 +190,14 @@ stateless_lane_controller!(LaneMaghenem, LaneKanayama);
 pub trait LaneControl: Sized {
     /// The lane form.
     type Lanes<T: LaneReal>: LaneController<T>;
-    /// Pack `ctls` (exactly `T::LANES`), or `None` when their structure differs.
+    /// Pack `ctls` (exactly `T::LANES`), or `None` when their structure differs or their
+    /// number is not `T::LANES`.
     fn gather<T: LaneReal>(ctls: &[Self]) -> Option<Self::Lanes<T>>;
+}
+
+/// `Some(ctls)` when there are exactly `T::LANES` of them.
+fn exactly<T: LaneReal, C>(ctls: &[C]) -> Option<&[C]> {
+    (ctls.len() == T::LANES).then_some(ctls)
 }
 
 /// Lane `i` of `T` is `f(&items[i])`.
@@ -244,6 +250,7 @@ impl<T: LaneReal> LaneStateless<T> for LaneMaghenem<T> {
 impl LaneControl for Maghenem {
     type Lanes<T: LaneReal> = LaneMaghenem<T>;
     fn gather<T: LaneReal>(c: &[Self]) -> Option<LaneMaghenem<T>> {
+        let c = exactly::<T, _>(c)?;
         let same = c.iter().all(|x| x.as_printed == c[0].as_printed);
         same.then(|| LaneMaghenem {
             kx: g(c, |x| x.kx),
@@ -277,6 +284,7 @@ impl<T: LaneReal> LaneStateless<T> for LaneKanayama<T> {
 impl LaneControl for Kanayama {
     type Lanes<T: LaneReal> = LaneKanayama<T>;
     fn gather<T: LaneReal>(c: &[Self]) -> Option<LaneKanayama<T>> {
+        let c = exactly::<T, _>(c)?;
         Some(LaneKanayama {
             kx: g(c, |x| x.kx),
             ky: g(c, |x| x.ky),
@@ -349,6 +357,7 @@ impl<T: LaneReal> LaneController<T> for LaneSuperTwisting<T> {
 impl LaneControl for SuperTwisting {
     type Lanes<T: LaneReal> = LaneSuperTwisting<T>;
     fn gather<T: LaneReal>(c: &[Self]) -> Option<LaneSuperTwisting<T>> {
+        let c = exactly::<T, _>(c)?;
         Some(LaneSuperTwisting {
             k1: g(c, |x| x.k1),
             k2: g(c, |x| x.k2),
@@ -619,6 +628,7 @@ impl LaneControl for DnnIsm {
     type Lanes<T: LaneReal> = LaneDnnIsm<T>;
 
     fn gather<T: LaneReal>(c: &[Self]) -> Option<LaneDnnIsm<T>> {
+        let c = exactly::<T, _>(c)?;
         let c0 = &c[0];
         let bl = |x: &DnnIsm| match x.opts.switch {
             SwitchLaw::Unit => None,

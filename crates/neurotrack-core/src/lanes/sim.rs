@@ -15,21 +15,21 @@ use nalgebra::{Vector2, Vector3, Vector4};
 use simba::simd::SimdBool;
 
 /// [`SimConfig`] over lanes: one step `dt` for all, the rest per lane (built by
-/// [`LaneConfig::gather`]).
+/// [`LaneConfig::gather`] only, so that its shared terms always match its lanes).
 #[derive(Clone, Copy, Debug)]
 pub struct LaneConfig<T> {
     /// Step (and control period), s: the same for every lane.
-    pub dt: f64,
+    dt: f64,
     /// Initial pose per lane.
-    pub pose0: LanePose<T>,
+    pose0: LanePose<T>,
     /// `d1` of each lane (the first `T::LANES` are used).
-    pub d1: [Disturbance; MAX_LANES],
+    d1: [Disturbance; MAX_LANES],
     /// `d2` of each lane.
-    pub d2: [Disturbance; MAX_LANES],
+    d2: [Disturbance; MAX_LANES],
     /// Saturation `(v_max, omega_max)` per lane, for all lanes or none.
-    pub saturation: Option<(T, T)>,
+    saturation: Option<(T, T)>,
     /// Measurement noise of each lane, for all lanes or none.
-    pub noise: Option<[MeasurementNoise; MAX_LANES]>,
+    noise: Option<[MeasurementNoise; MAX_LANES]>,
     /// `d1`, `d2` as lanes when their sinusoids share frequencies and phases.
     shared: [SharedSines<T>; 2],
 }
@@ -101,13 +101,15 @@ impl<T: LaneReal> LaneConfig<T> {
     /// Pack `cfgs` (exactly `T::LANES`), or `None` when their `dt` differs, or some have a
     /// saturation or measurement noise and others not.
     pub fn gather(cfgs: &[SimConfig]) -> Option<Self> {
+        if cfgs.len() != T::LANES {
+            return None;
+        }
         let c0 = &cfgs[0];
-        let same = cfgs.len() == T::LANES
-            && cfgs.iter().all(|c| {
-                c.dt == c0.dt
-                    && c.saturation.is_some() == c0.saturation.is_some()
-                    && c.noise.is_some() == c0.noise.is_some()
-            });
+        let same = cfgs.iter().all(|c| {
+            c.dt == c0.dt
+                && c.saturation.is_some() == c0.saturation.is_some()
+                && c.noise.is_some() == c0.noise.is_some()
+        });
         if !same {
             return None;
         }

@@ -80,10 +80,13 @@ pub(super) fn run_batch(
         let g = RunGrid::of(s);
         (g.n_steps, s.dt.to_bits(), g.window_start.to_bits())
     };
+    // The references compared bit for bit (`0.0 == -0.0` would let a lane run on another
+    // lane's reference): through their `Debug` text, which keeps the sign of zero.
+    let reference = |s: &Scenario| format!("{:?}", s.reference);
     let same = runs.len() <= 4
         && runs
             .iter()
-            .all(|(s, _)| s.reference == scn0.reference && shape(s) == shape(scn0));
+            .all(|(s, _)| reference(s) == reference(scn0) && shape(s) == shape(scn0));
     if !same {
         return None;
     }

@@ -218,8 +218,19 @@ fn chunk_outcomes(
             }
         }
         None => {
-            for (j, (scn, checked)) in &runnable {
-                outcomes[*j] = Some(run_one(scn, checked, c, progress)?);
+            // One at a time, the runs of the chunk in parallel (as before chunks existed).
+            use rayon::prelude::*;
+            let done: Vec<Outcome> = runnable
+                .par_iter()
+                .map(|(_, (scn, checked))| {
+                    if progress.cancelled() {
+                        return Err(Error::Cancelled);
+                    }
+                    run_one(scn, checked, c, progress)
+                })
+                .collect::<Result<_>>()?;
+            for ((j, _), o) in runnable.iter().zip(done) {
+                outcomes[*j] = Some(o);
             }
         }
     }
