@@ -22,6 +22,25 @@ pub struct MeasurementNoise {
     pub seed: u64,
 }
 
+impl MeasurementNoise {
+    /// The noise `(n_x, n_y, n_theta)` of control period `k` (a pure function of `seed` and `k`).
+    #[inline]
+    pub fn at(&self, k: u64) -> Vector3<f64> {
+        Vector3::new(
+            self.std[0] * normal(self.seed, k, 0),
+            self.std[1] * normal(self.seed, k, 1),
+            self.std[2] * normal(self.seed, k, 2),
+        )
+    }
+}
+
+/// Whether a reference sample's time-only part `(x_d, y_d, v_d, omega_d)` is finite (`theta_d`
+/// is the simulator's state, checked with it).
+#[inline]
+pub(crate) fn reference_finite(r: &RefSample) -> bool {
+    r.x_d.is_finite() && r.y_d.is_finite() && r.v_d.is_finite() && r.omega_d.is_finite()
+}
+
 /// Everything the simulator needs besides the reference and the controller.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimConfig {
@@ -315,7 +334,7 @@ impl<P: Path, C: Controller> Simulator<P, C> {
         d: &Vector2<f64>,
     ) -> Option<Quantity> {
         let r = &ctx.r;
-        if !(r.x_d.is_finite() && r.y_d.is_finite() && r.v_d.is_finite() && r.omega_d.is_finite()) {
+        if !reference_finite(r) {
             Some(Quantity::Reference)
         } else if !(d[0].is_finite() && d[1].is_finite()) {
             Some(Quantity::Disturbance)
@@ -361,13 +380,7 @@ impl<P: Path, C: Controller> Simulator<P, C> {
 
     #[inline]
     fn noise_at(cfg: &SimConfig, k: u64) -> Option<Vector3<f64>> {
-        cfg.noise.as_ref().map(|n| {
-            Vector3::new(
-                n.std[0] * normal(n.seed, k, 0),
-                n.std[1] * normal(n.seed, k, 1),
-                n.std[2] * normal(n.seed, k, 2),
-            )
-        })
+        cfg.noise.as_ref().map(|n| n.at(k))
     }
 
     /// The measured pose: the true pose plus the noise, if any.
@@ -518,10 +531,7 @@ impl<P: Path, C: Controller> Simulator<P, C> {
         if !(y1.all_finite() && y1.max_abs() <= BLOW_UP) {
             // Name the first culprit: what the step was computed from, then the new state.
             let finite2 = |v: &Vector2<f64>| v[0].is_finite() && v[1].is_finite();
-            let ref_ok = |r: &RefSample| {
-                r.x_d.is_finite() && r.y_d.is_finite() && r.v_d.is_finite() && r.omega_d.is_finite()
-            };
-            let reason = if !(ref_ok(&r_mid) && ref_ok(&r_end)) {
+            let reason = if !(reference_finite(&r_mid) && reference_finite(&r_end)) {
                 StopReason::NonFinite(Quantity::Reference)
             } else if !(finite2(&d_mid) && finite2(&d_end)) {
                 StopReason::NonFinite(Quantity::Disturbance)

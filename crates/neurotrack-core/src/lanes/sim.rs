@@ -8,9 +8,10 @@ use crate::controllers::Fault;
 use crate::disturbance::{Disturbance, MAX_SINES};
 use crate::identifier::BarrierCrossed;
 use crate::metrics::{Metrics, MetricsAccumulator};
-use crate::noise::normal;
 use crate::reference::{sample, Path, RefSample};
-use crate::sim::{divergence_bound, MeasurementNoise, Quantity, SimConfig, SimFault, StopReason};
+use crate::sim::{
+    divergence_bound, reference_finite, MeasurementNoise, Quantity, SimConfig, SimFault, StopReason,
+};
 use nalgebra::{Vector2, Vector3, Vector4};
 use simba::simd::SimdBool;
 
@@ -66,7 +67,7 @@ impl<T: LaneReal> SharedSines<T> {
                         && x.sines[j].phase.to_bits() == d0.sines[j].phase.to_bits()
                 })
         });
-        let g = |f: &dyn Fn(&Disturbance) -> f64| T::from_fn(|i| f(&d[i.min(d.len() - 1)]));
+        let g = |f: &dyn Fn(&Disturbance) -> f64| T::from_fn(|i| f(&d[i]));
         Self {
             lanes: shared.then(|| {
                 let sines = core::array::from_fn(|j| {
@@ -183,9 +184,9 @@ pub struct LaneSimulator<T: LaneReal, P: Path, C: LaneController<T>> {
     stops: [Option<(u64, SimFault)>; MAX_LANES],
 }
 
-/// `x_d, y_d, v_d, omega_d` are finite.
-fn reference_ok(r: &RefSample) -> bool {
-    r.x_d.is_finite() && r.y_d.is_finite() && r.v_d.is_finite() && r.omega_d.is_finite()
+/// The stop reason "`q` became non-finite", for every lane.
+fn non_finite(q: Quantity) -> impl Fn(usize) -> StopReason {
+    move |_| StopReason::NonFinite(q)
 }
 
 impl<T: LaneReal, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
@@ -212,8 +213,7 @@ impl<T: LaneReal, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
             live: (1u64 << T::LANES) - 1,
             stops: [None; MAX_LANES],
         };
-        let stop = |q| move |_| StopReason::NonFinite(q);
-        sim.retire(!plant.finite_bits(), 0.0, stop(Quantity::State));
+        sim.retire(!plant.finite_bits(), 0.0, non_finite(Quantity::State));
         sim.check_inputs(0.0, &ctx, &noise, &d);
         sim.retire_faults(&faults, 0.0, Quantity::ControllerState);
         sim
@@ -283,21 +283,24 @@ impl<T: LaneReal, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
         noise: &Option<Vector3<T>>,
         d: &Vector2<T>,
     ) {
-        let stop = |q| move |_| StopReason::NonFinite(q);
-        if !reference_ok(&ctx.r) {
-            self.retire(u64::MAX, t, stop(Quantity::Reference));
+        if !reference_finite(&ctx.r) {
+            self.retire(u64::MAX, t, non_finite(Quantity::Reference));
         }
-        self.retire(!d.finite_bits(), t, stop(Quantity::Disturbance));
+        self.retire(!d.finite_bits(), t, non_finite(Quantity::Disturbance));
         if let Some(n) = noise {
-            self.retire(!n.finite_bits(), t, stop(Quantity::Measurement));
+            self.retire(!n.finite_bits(), t, non_finite(Quantity::Measurement));
         }
-        self.retire(!ctx.e.finite_bits(), t, stop(Quantity::TrackingError));
+        self.retire(!ctx.e.finite_bits(), t, non_finite(Quantity::TrackingError));
     }
 
     #[inline]
     fn noise_at(cfg: &LaneConfig<T>, k: u64) -> Option<Vector3<T>> {
         cfg.noise.as_ref().map(|n| {
-            Vector3::from_fn(|c, _| T::from_fn(|i| n[i].std[c] * normal(n[i].seed, k, c as u64)))
+            let mut v = [Vector3::zeros(); MAX_LANES];
+            for (v, n) in v.iter_mut().zip(n).take(T::LANES) {
+                *v = n.at(k);
+            }
+            Vector3::from_fn(|c, _| T::from_fn(|i| v[i][c]))
         })
     }
 
@@ -366,8 +369,7 @@ impl<T: LaneReal, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
             }
             None => ctx.e,
         };
-        let stop = |q| move |_| StopReason::NonFinite(q);
-        self.retire(!e.finite_bits(), t, stop(Quantity::TrackingError));
+        self.retire(!e.finite_bits(), t, non_finite(Quantity::TrackingError));
         let over = e.norm_squared().simd_gt(self.e_bound_sq).bitmask();
         if over & self.live != 0 {
             let (norm, bound) = (e.norm(), self.e_bound);
@@ -382,7 +384,7 @@ impl<T: LaneReal, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
         if let Some((vm, wm)) = self.cfg.saturation {
             input = input.saturate(vm, wm);
         }
-        self.retire(!input.finite_bits(), t, stop(Quantity::Input));
+        self.retire(!input.finite_bits(), t, non_finite(Quantity::Input));
         self.held = Some(Held {
             input,
             sc,
@@ -448,7 +450,7 @@ impl<T: LaneReal, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
         self.retire_faults(&faults, t0, Quantity::ControllerState);
         let bad = !y1.finite_bits() | y1.blowup_bits();
         if bad & self.live != 0 {
-            let refs_ok = reference_ok(&r_mid) && reference_ok(&r_end);
+            let refs_ok = reference_finite(&r_mid) && reference_finite(&r_end);
             let d_ok = d_mid.finite_bits() & d_end.finite_bits();
             let (plant_ok, ctrl_ok) = (y1.0.finite_bits(), y1.1.finite_bits());
             let plant_big = y1.0.blowup_bits();

@@ -47,20 +47,6 @@ impl LaneWidth {
             )),
         }
     }
-
-    /// Whether `kind` runs in lanes at this width.
-    pub fn applies_to(self, kind: ControllerKind) -> bool {
-        self == LaneWidth::Four
-            && matches!(
-                kind,
-                ControllerKind::DnnIsm
-                    | ControllerKind::DnnIsmBl
-                    | ControllerKind::Ism
-                    | ControllerKind::C30
-                    | ControllerKind::Kanayama
-                    | ControllerKind::SuperTwisting
-            )
-    }
 }
 
 /// One run of a batch: its scenario, validated.
@@ -68,28 +54,14 @@ pub(super) type BatchRun<'a> = (&'a Scenario, &'a Checked);
 
 /// Run `runs` (at most 4) of `kind` as one batch, a partial batch padded with copies of its last
 /// run (whose results are dropped). `None` when they cannot share a batch (different references,
-/// steps, windows or controller structure): the caller runs them one at a time. A run whose
+/// steps, windows or controller structure) or `kind` has no lane form (the one place that says
+/// which controllers have one): the caller runs them one at a time. A run whose
 /// controller cannot be built is `invalid`, as in a scalar run. Fails only when cancelled.
 pub(super) fn run_batch(
     kind: ControllerKind,
     runs: &[BatchRun],
     progress: &dyn Progress,
 ) -> Option<Result<Vec<Outcome>>> {
-    let (scn0, _) = runs.first()?;
-    let shape = |s: &Scenario| {
-        let g = RunGrid::of(s);
-        (g.n_steps, s.dt.to_bits(), g.window_start.to_bits())
-    };
-    // The references compared bit for bit (`0.0 == -0.0` would let a lane run on another
-    // lane's reference): through their `Debug` text, which keeps the sign of zero.
-    let reference = |s: &Scenario| format!("{:?}", s.reference);
-    let same = runs.len() <= 4
-        && runs
-            .iter()
-            .all(|(s, _)| reference(s) == reference(scn0) && shape(s) == shape(scn0));
-    if !same {
-        return None;
-    }
     match kind {
         ControllerKind::C30 => batch(runs, progress, |s, _| Ok(s.controllers.c30)),
         ControllerKind::Kanayama => batch(runs, progress, |s, _| Ok(s.controllers.kanayama)),
@@ -108,6 +80,22 @@ fn batch<C: LaneControl + Clone>(
     progress: &dyn Progress,
     build: impl Fn(&Scenario, &Checked) -> Result<C>,
 ) -> Option<Result<Vec<Outcome>>> {
+    let (scn0, _) = runs.first()?;
+    let shape = |s: &Scenario| {
+        let g = RunGrid::of(s);
+        (g.n_steps, s.dt.to_bits(), g.window_start.to_bits())
+    };
+    // The references compared bit for bit (`0.0 == -0.0` would let a lane run on another
+    // lane's reference): through their `Debug` text, which keeps the sign of zero.
+    let reference = |s: &Scenario| format!("{:?}", s.reference);
+    let (r0, shape0) = (reference(scn0), shape(scn0));
+    let same = runs.len() <= 4
+        && runs
+            .iter()
+            .all(|(s, _)| reference(s) == r0 && shape(s) == shape0);
+    if !same {
+        return None;
+    }
     let mut outcomes: Vec<Option<Outcome>> = vec![None; runs.len()];
     let mut lanes: Vec<(usize, C, SimConfig)> = Vec::with_capacity(4);
     for (j, (scn, checked)) in runs.iter().enumerate() {

@@ -203,7 +203,7 @@ fn chunk_outcomes(
         }
     }
     let runs: Vec<BatchRun> = runnable.iter().map(|(_, r)| *r).collect();
-    let batched = match lanes.applies_to(c) && !runs.is_empty() {
+    let batched = match lanes == LaneWidth::Four && !runs.is_empty() {
         // A panic in a batch makes each of its runs `panicked`, as in a run of its own.
         true => std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             run_batch(c, &runs, progress).transpose()
