@@ -145,6 +145,11 @@ enum Command {
         /// bit for bit.
         #[arg(long, default_value_t = 4)]
         lanes: u64,
+        /// The lanes' exp, sin and cos: `exact` (the default; libm lane by lane, every lane the
+        /// scalar run bit for bit) or `vector` (vectorised, about 1 ulp off libm, on the
+        /// x86-64-v3 kernel where the CPU has AVX2 and FMA: faster, no longer bit for bit).
+        #[arg(long, default_value = "exact")]
+        lane_math: String,
         /// Write into a folder that holds files not written by neurotrack (they are kept).
         #[arg(long)]
         force: bool,
@@ -385,11 +390,13 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             shards,
             jobs,
             lanes,
+            lane_math,
             force,
         } => {
             use neurotrack::output::{Command as Out, OutputDir};
             use neurotrack::sweep::{parse_shard, run_sweep, shard_from_env, write_outputs_into};
             let lanes = neurotrack::sweep::LaneWidth::from_count(lanes, "--lanes")?;
+            let lane_math = neurotrack::sweep::LaneMath::from_name(&lane_math, "--lane-math")?;
             let spec = neurotrack::sweep::SweepSpec::from_file(&config)?;
             let shard = match (shard, shards) {
                 (Some(s), _) => Some(parse_shard(&s)?),
@@ -418,6 +425,7 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
                     shard,
                     progress: &bar,
                     lanes,
+                    lane_math,
                 },
             )?;
             write_outputs_into(&dir, &outcome, Some(&progress::cancel_token()))?;

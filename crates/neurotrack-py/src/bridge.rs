@@ -274,6 +274,7 @@ pub fn sweep(
     jobs: Option<usize>,
     shard: Option<(usize, usize)>,
     lanes: u64,
+    lane_math: &str,
     progress: &dyn Progress,
 ) -> Result<SweepOutcome, Error> {
     let opts = SweepOptions {
@@ -281,6 +282,7 @@ pub fn sweep(
         shard,
         progress,
         lanes: neurotrack::sweep::LaneWidth::from_count(lanes, "lanes")?,
+        lane_math: neurotrack::sweep::LaneMath::from_name(lane_math, "lane_math")?,
     };
     neurotrack::sweep::run_sweep(spec, &opts)
 }

@@ -517,13 +517,14 @@ impl PySweepSpec {
 
 /// The columns of a sweep's runs and its summaries.
 #[pyfunction]
-#[pyo3(signature = (spec, jobs=None, shard=None, lanes=4))]
+#[pyo3(signature = (spec, jobs=None, shard=None, lanes=4, lane_math="exact"))]
 fn sweep<'py>(
     py: Python<'py>,
     spec: PyRef<'py, PySweepSpec>,
     jobs: Option<usize>,
     shard: Option<&Bound<'py, PyAny>>,
     lanes: u64,
+    lane_math: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let shard = match shard {
         None => None,
@@ -537,7 +538,7 @@ fn sweep<'py>(
     };
     let spec_ref = &spec.inner;
     let outcome = detach_cancellable(py, |progress| {
-        bridge::sweep(spec_ref, jobs, shard, lanes, progress)
+        bridge::sweep(spec_ref, jobs, shard, lanes, lane_math, progress)
     })?;
     let rows = &outcome.rows;
     let d = PyDict::new(py);

@@ -2,7 +2,12 @@
 //!
 //! - `lane-step/<controller>/{scalar,lanes-4}`: one control step of the paper scenario per
 //!   run, `sample` + `advance`; the throughput is in run-steps (a lanes-4 step is four).
-//! - `study/{lanes-1,lanes-4}`: the README's Monte-Carlo study cut to 40 samples of 10 s
+//! - `lane-step/<controller>/{x86-64,x86-64-v3,x86-64-v3-vector}`: the same steps as one batch of
+//!   the sweep's run loop (`LaneRunner`, metrics included) on each compiled lane kernel
+//!   (`neurotrack::sweep::LaneKernel`: the default build's, the AVX2 copy with libm lane by lane,
+//!   and the AVX2 + FMA copy with vectorised exp/sin/cos of `--lane-math vector`; the last two
+//!   skipped where the CPU lacks x86-64-v3).
+//! - `study/{lanes-1,lanes-4,lanes-4-vector}`: the README's Monte-Carlo study cut to 40 samples of 10 s
 //!   (5 controllers, 200 runs) through `run_sweep` on one thread.
 //!
 //! Run: `cargo bench -p neurotrack --bench lanes`.
@@ -12,10 +17,11 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use neurotrack::sweep::{run_sweep, LaneWidth, SweepOptions, SweepSpec};
+use neurotrack::sweep::{run_sweep, LaneKernel, LaneMath, LaneWidth, SweepOptions, SweepSpec};
 use neurotrack::{ControllerKind, Scenario};
 use neurotrack_core::controllers::Controller;
-use neurotrack_core::lanes::{LaneConfig, LaneControl, LaneSimulator, WideF64x4};
+use neurotrack_core::lanes::kernel::{BatchControllers, BatchEnd, BatchRequest};
+use neurotrack_core::lanes::{LaneConfig, LaneControl, LaneRunner, LaneSimulator, WideF64x4};
 use neurotrack_core::prelude::*;
 
 /// Four variants of the paper scenario (initial poses differ).
@@ -69,11 +75,43 @@ fn time_lanes<C: LaneControl + Clone>(scn: &Scenario, ctl: &C, iters: u64) -> Du
     total
 }
 
+/// `iters` run-steps as batches of the sweep's run loop on `kernel` (`iters / 4` lane steps).
+fn time_kernel(
+    scn: &Scenario,
+    ctls: BatchControllers<'_>,
+    kernel: LaneKernel,
+    iters: u64,
+) -> Duration {
+    let mut total = Duration::ZERO;
+    let mut left = iters.div_ceil(4);
+    let (cfgs, path) = (configs(scn), scn.path().unwrap());
+    while left > 0 {
+        let n = left.min(60_000);
+        let runner = LaneRunner {
+            n_steps: n,
+            window_start: 0.0,
+            bbox_diagonal: f64::NAN,
+        };
+        let mut poll = |_| true;
+        let req = BatchRequest::new(ctls, &cfgs, &path, runner, &mut poll);
+        let start = Instant::now();
+        let end = black_box(kernel.run_batch(&req));
+        total += start.elapsed();
+        assert!(
+            matches!(end, BatchEnd::Done(o) if o[..4].iter().all(|o| o.fault.is_none())),
+            "every lane runs"
+        );
+        left -= n;
+    }
+    total
+}
+
 fn bench_pair<C: Controller + LaneControl + Clone>(
     g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
     scn: &Scenario,
     name: &str,
     ctl: C,
+    batch: fn(&[C]) -> BatchControllers<'_>,
 ) {
     g.bench_function(format!("{name}/scalar"), |b| {
         b.iter_custom(|n| time_scalar(scn, &ctl, n))
@@ -81,6 +119,16 @@ fn bench_pair<C: Controller + LaneControl + Clone>(
     g.bench_function(format!("{name}/lanes-4"), |b| {
         b.iter_custom(|n| time_lanes(scn, &ctl, n))
     });
+    let ctls = vec![ctl; 4];
+    let mut kernels = vec![LaneKernel::Baseline];
+    if LaneKernel::x86_64_v3_available() {
+        kernels.extend([LaneKernel::X86_64V3, LaneKernel::X86_64V3Vector]);
+    }
+    for kernel in kernels {
+        g.bench_function(format!("{name}/{}", kernel.name()), |b| {
+            b.iter_custom(|n| time_kernel(scn, batch(&ctls), kernel, n))
+        });
+    }
 }
 
 fn lane_step(c: &mut Criterion) {
@@ -90,14 +138,21 @@ fn lane_step(c: &mut Criterion) {
     g.throughput(Throughput::Elements(1));
     g.measurement_time(Duration::from_secs(4));
     let (dnn, _) = scn.dnn_ism(ControllerKind::DnnIsm, &checked).unwrap();
-    bench_pair(&mut g, &scn, "dnn-ism", dnn);
-    bench_pair(&mut g, &scn, "c30", scn.controllers.c30);
-    bench_pair(&mut g, &scn, "kanayama", scn.controllers.kanayama);
+    bench_pair(&mut g, &scn, "dnn-ism", dnn, |c| {
+        BatchControllers::DnnIsm(c)
+    });
+    bench_pair(&mut g, &scn, "c30", scn.controllers.c30, |c| {
+        BatchControllers::C30(c)
+    });
+    bench_pair(&mut g, &scn, "kanayama", scn.controllers.kanayama, |c| {
+        BatchControllers::Kanayama(c)
+    });
     bench_pair(
         &mut g,
         &scn,
         "super-twisting",
         scn.controllers.super_twisting,
+        |c| BatchControllers::SuperTwisting(c),
     );
     g.finish();
 }
@@ -111,14 +166,19 @@ fn study(c: &mut Criterion) {
     let mut g = c.benchmark_group("study");
     g.sample_size(10);
     g.throughput(Throughput::Elements(200));
-    for lanes in [LaneWidth::One, LaneWidth::Four] {
-        g.bench_function(format!("lanes-{}", lanes.get()), |b| {
+    for (name, lanes, lane_math) in [
+        ("lanes-1", LaneWidth::One, LaneMath::Exact),
+        ("lanes-4", LaneWidth::Four, LaneMath::Exact),
+        ("lanes-4-vector", LaneWidth::Four, LaneMath::Vector),
+    ] {
+        g.bench_function(name, |b| {
             b.iter(|| {
                 let o = run_sweep(
                     &spec,
                     &SweepOptions {
                         jobs: Some(1),
                         lanes,
+                        lane_math,
                         ..Default::default()
                     },
                 )

@@ -25,6 +25,7 @@
 //! diagnostics, no pole monitor).
 
 mod controllers;
+pub mod kernel;
 mod kinematics;
 mod real;
 mod sim;

@@ -291,6 +291,7 @@ def sweep(
     jobs: Optional[int] = None,
     shard: Union[None, str, Tuple[int, int]] = None,
     lanes: int = 4,
+    lane_math: str = "exact",
 ) -> SweepResult:
     """Run a grid or Monte-Carlo sweep in parallel, as ``neurotrack sweep`` does (nothing written).
 
@@ -300,11 +301,15 @@ def sweep(
         shard: only shard ``i`` of ``N`` (0-based): ``"i/N"`` or ``(i, N)``.
         lanes: runs stepped at once per thread, ``4`` (SIMD lanes, the default) or ``1``, as
             ``--lanes``; the results are the same bit for bit.
+        lane_math: the lanes' exp, sin and cos, as ``--lane-math``: ``"exact"`` (the default,
+            libm lane by lane: bit for bit the scalar runs) or ``"vector"`` (vectorised, on the
+            x86-64-v3 kernel where the CPU has AVX2 and FMA: faster, about 1 ulp off libm, so no
+            longer bit for bit; then ``summary["lanes"]`` says so).
 
     The GIL is released; Ctrl-C cancels between chunks of about ``2 * jobs`` samples.
     The rows and summary are the same as the CLI's runs.csv and summary.json.
     """
-    d = _native.sweep(spec, jobs, shard, lanes)
+    d = _native.sweep(spec, jobs, shard, lanes, lane_math)
     runs = {k: d[k] for k in ("sample", "controller", "status", "message", "params", "metrics")}
     return SweepResult(runs, _json.loads(d["summary_json"]), d["summary_md"], tuple(d["shard"]))
 

@@ -162,8 +162,10 @@ def sweep(
     jobs: Optional[int] = None,
     shard: Union[None, str, Tuple[int, int]] = None,
     lanes: int = 4,
+    lane_math: str = "exact",
 ) -> SweepResult:
-    """Run a sweep in parallel (GIL released, Ctrl-C between chunks); ``lanes`` 4 or 1."""
+    """Run a sweep in parallel (GIL released, Ctrl-C between chunks); ``lanes`` 4 or 1;
+    ``lane_math`` ``"exact"`` or ``"vector"``."""
 
 def paper(out_dir: _Path, force: bool = False, duration: Optional[float] = None) -> Dict[str, Any]:
     """Reproduce the paper into ``out_dir`` (the CLI's output-folder rules)."""

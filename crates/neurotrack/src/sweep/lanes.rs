@@ -1,6 +1,7 @@
 //! The runs of a sweep in batches of lanes ([`neurotrack_core::lanes`]): up to four scenarios of
 //! one controller stepped in lockstep, each lane the scalar run bit for bit.
 
+use super::kernel::LaneKernel;
 use super::run::{outcome_of, Outcome};
 use crate::controllers::ControllerKind;
 use crate::error::{Error, Result};
@@ -9,9 +10,8 @@ use crate::runner::{MetricsJson, RunGrid, MAX_BBOX_SAMPLES};
 use crate::scenario::{Checked, Scenario};
 use crate::status::RunStatus;
 use neurotrack_core::controllers::DnnIsm;
-use neurotrack_core::lanes::{
-    LaneConfig, LaneControl, LaneOutcome, LaneRunner, LaneSimulator, WideF64x4, MAX_LANES,
-};
+use neurotrack_core::lanes::kernel::{BatchControllers, BatchEnd, BatchRequest};
+use neurotrack_core::lanes::{LaneOutcome, LaneRunner, MAX_LANES};
 use neurotrack_core::SimConfig;
 
 /// How many runs a sweep steps at once per thread.
@@ -60,24 +60,39 @@ pub(super) type BatchRun<'a> = (&'a Scenario, &'a Checked);
 pub(super) fn run_batch(
     kind: ControllerKind,
     runs: &[BatchRun],
+    kernel: LaneKernel,
     progress: &dyn Progress,
 ) -> Option<Result<Vec<Outcome>>> {
+    use BatchControllers as B;
+    let k = (kernel, progress);
     match kind {
-        ControllerKind::C30 => batch(runs, progress, |s, _| Ok(s.controllers.c30)),
-        ControllerKind::Kanayama => batch(runs, progress, |s, _| Ok(s.controllers.kanayama)),
-        ControllerKind::SuperTwisting => {
-            batch(runs, progress, |s, _| Ok(s.controllers.super_twisting))
-        }
-        ControllerKind::DnnIsm | ControllerKind::DnnIsmBl | ControllerKind::Ism => {
-            batch::<DnnIsm>(runs, progress, |s, c| s.dnn_ism(kind, c).map(|(d, _)| d))
-        }
+        ControllerKind::C30 => batch(runs, k, |c| B::C30(c), |s, _| Ok(s.controllers.c30)),
+        ControllerKind::Kanayama => batch(
+            runs,
+            k,
+            |c| B::Kanayama(c),
+            |s, _| Ok(s.controllers.kanayama),
+        ),
+        ControllerKind::SuperTwisting => batch(
+            runs,
+            k,
+            |c| B::SuperTwisting(c),
+            |s, _| Ok(s.controllers.super_twisting),
+        ),
+        ControllerKind::DnnIsm | ControllerKind::DnnIsmBl | ControllerKind::Ism => batch::<DnnIsm>(
+            runs,
+            k,
+            |c| B::DnnIsm(c),
+            |s, c| s.dnn_ism(kind, c).map(|(d, _)| d),
+        ),
         ControllerKind::Fosm | ControllerKind::ApproxLin => None,
     }
 }
 
-fn batch<C: LaneControl + Clone>(
+fn batch<C: Clone>(
     runs: &[BatchRun],
-    progress: &dyn Progress,
+    (kernel, progress): (LaneKernel, &dyn Progress),
+    wrap: impl Fn(&[C]) -> BatchControllers<'_>,
     build: impl Fn(&Scenario, &Checked) -> Result<C>,
 ) -> Option<Result<Vec<Outcome>>> {
     let (scn0, _) = runs.first()?;
@@ -112,7 +127,7 @@ fn batch<C: LaneControl + Clone>(
         let ctls: Vec<C> = lanes.iter().map(|(_, c, _)| c.clone()).collect();
         let cfgs: Vec<SimConfig> = lanes.iter().map(|(_, _, c)| *c).collect();
         let scn = runs[0].0;
-        let ended = match simulate(scn, &ctls, &cfgs, progress)? {
+        let ended = match simulate(scn, wrap(&ctls), &cfgs, kernel, progress)? {
             Ok(o) => o,
             Err(e) => return Some(Err(e)),
         };
@@ -127,16 +142,15 @@ fn batch<C: LaneControl + Clone>(
 }
 
 /// The closed loop of four lanes, as `runner::simulate_into` runs one (the same step count,
-/// metrics window and divergence rule); `None` when the controllers or configurations cannot
-/// share lanes.
-fn simulate<C: LaneControl>(
+/// metrics window and divergence rule), on `kernel`; `None` when the controllers or
+/// configurations cannot share lanes.
+fn simulate(
     scn: &Scenario,
-    ctls: &[C],
+    ctls: BatchControllers<'_>,
     cfgs: &[SimConfig],
+    kernel: LaneKernel,
     progress: &dyn Progress,
 ) -> Option<Result<[LaneOutcome; MAX_LANES]>> {
-    let ctl = C::gather::<WideF64x4>(ctls)?;
-    let cfg = LaneConfig::<WideF64x4>::gather(cfgs)?;
     let RunGrid {
         n_steps,
         t_end,
@@ -145,17 +159,18 @@ fn simulate<C: LaneControl>(
     let path = scn.path().expect("validated by check()");
     let bbox_step = (t_end / MAX_BBOX_SAMPLES).max(scn.dt);
     let bbox_diagonal = neurotrack_core::reference_bbox_diagonal(&path, t_end, bbox_step);
-    let mut sim = LaneSimulator::new(path, ctl, cfg);
     let runner = LaneRunner {
         n_steps,
         window_start,
         bbox_diagonal,
     };
-    Some(
-        runner
-            .run(&mut sim, |_| !progress.cancelled())
-            .ok_or(Error::Cancelled),
-    )
+    let mut poll = |_| !progress.cancelled();
+    let req = BatchRequest::new(ctls, cfgs, &path, runner, &mut poll);
+    match kernel.run_batch(&req) {
+        BatchEnd::Done(o) => Some(Ok(o)),
+        BatchEnd::Incompatible => None,
+        BatchEnd::Cancelled => Some(Err(Error::Cancelled)),
+    }
 }
 
 /// A lane's end as a sweep row's status, metrics and message (as a scalar run's).

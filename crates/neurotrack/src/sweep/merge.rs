@@ -1,6 +1,7 @@
 //! `sweep.json`, writing a sweep's outputs, and merging shards back into one sweep.
 
 use super::cfg_err;
+use super::kernel::{LaneKernel, LaneMath};
 use super::run::SweepOutcome;
 use super::runs::{parse_runs_csv, RunRow};
 use super::summary::summarize;
@@ -36,6 +37,20 @@ pub struct SweepMeta {
     pub definition: serde_json::Value,
     /// The resolved base scenario table, with the duration override (JSON).
     pub base_scenario: serde_json::Value,
+    /// The lanes' math and kernel when the rows are not bit for bit the scalar runs
+    /// (`--lane-math vector` on the `x86-64-v3-vector` kernel); absent otherwise. Shards merge
+    /// only with equal records.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lanes: Option<LaneRecord>,
+}
+
+/// What computed a sweep's lanes when they are not bit for bit the scalar runs.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+pub struct LaneRecord {
+    /// The math (`vector`).
+    pub math: LaneMath,
+    /// The kernel that ran it (`x86-64-v3-vector`).
+    pub kernel: LaneKernel,
 }
 
 /// Shard information in `sweep.json`.
@@ -175,7 +190,7 @@ pub fn merge_into(
             return Err(cfg_err(
                 "merge",
                 format!(
-                    "{} and {} are not the same sweep (definition, base scenario or version differ)",
+                    "{} and {} are not the same sweep (definition, base scenario, version or lane math differ)",
                     p0.display(),
                     p.display()
                 ),

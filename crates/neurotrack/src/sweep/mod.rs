@@ -65,6 +65,7 @@
 //! The summary is computed from the rows alone ([`summarize`]), so a sharded sweep merged with
 //! [`merge`] gives byte-identical `runs.csv`, `summary.json` and `summary.md` to an unsharded run.
 
+mod kernel;
 mod lanes;
 mod merge;
 mod params;
@@ -74,10 +75,11 @@ mod shard;
 mod spec;
 mod summary;
 
+pub use kernel::{LaneKernel, LaneMath};
 pub use lanes::LaneWidth;
 pub use merge::{
-    merge, merge_into, outcome_from_rows, write_outputs, write_outputs_into, ShardInfo, SweepJson,
-    SweepMeta, SWEEP_JSON_FORMAT,
+    merge, merge_into, outcome_from_rows, write_outputs, write_outputs_into, LaneRecord, ShardInfo,
+    SweepJson, SweepMeta, SWEEP_JSON_FORMAT,
 };
 pub use params::{set_path, Distribution, ParamValue, DISTRIBUTIONS};
 pub use run::{run_sweep, SweepOptions, SweepOutcome};

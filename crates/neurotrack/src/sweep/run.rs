@@ -1,8 +1,9 @@
 //! Running a sweep: every (sample, controller) of a shard, in parallel.
 
 use super::cfg_err;
+use super::kernel::{LaneKernel, LaneMath};
 use super::lanes::{run_batch, BatchRun, LaneWidth};
-use super::merge::{outcome_from_rows, SweepMeta};
+use super::merge::{outcome_from_rows, LaneRecord, SweepMeta};
 use super::params::ParamValue;
 use super::runs::RunRow;
 use super::shard::check_shard;
@@ -27,6 +28,9 @@ pub struct SweepOptions<'a> {
     /// Runs stepped at once per thread ([`LaneWidth::Four`] by default; the results are the same
     /// bit for bit with [`LaneWidth::One`]).
     pub lanes: LaneWidth,
+    /// The lanes' `exp`, `sin`, `cos` ([`LaneMath::Exact`] by default: bit for bit the scalar
+    /// runs; [`LaneMath::Vector`]: vectorised, on the x86-64-v3 kernel where the CPU has it).
+    pub lane_math: LaneMath,
 }
 
 impl Default for SweepOptions<'_> {
@@ -36,6 +40,7 @@ impl Default for SweepOptions<'_> {
             shard: None,
             progress: &crate::progress::NoProgress,
             lanes: LaneWidth::default(),
+            lane_math: LaneMath::default(),
         }
     }
 }
@@ -46,6 +51,7 @@ impl std::fmt::Debug for SweepOptions<'_> {
             .field("jobs", &self.jobs)
             .field("shard", &self.shard)
             .field("lanes", &self.lanes)
+            .field("lane_math", &self.lane_math)
             .finish_non_exhaustive()
     }
 }
@@ -187,6 +193,7 @@ fn chunk_outcomes(
     built: &[Built],
     c: ControllerKind,
     lanes: LaneWidth,
+    kernel: LaneKernel,
     progress: &dyn Progress,
 ) -> Result<Vec<Outcome>> {
     let mut outcomes: Vec<Option<Outcome>> = vec![None; built.len()];
@@ -206,7 +213,7 @@ fn chunk_outcomes(
     let batched = match lanes == LaneWidth::Four && !runs.is_empty() {
         // A panic in a batch makes each of its runs `panicked`, as in a run of its own.
         true => std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            run_batch(c, &runs, progress).transpose()
+            run_batch(c, &runs, kernel, progress).transpose()
         }))
         .unwrap_or_else(|p| Ok(Some(vec![panicked(p.as_ref()); runs.len()])))?,
         false => None,
@@ -258,6 +265,7 @@ pub fn run_sweep(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepOutcome> 
     progress.start((samples.len() * controllers.len()) as u64, spec.name());
     let cache = ScanCache::default();
     let width = opts.lanes.get();
+    let kernel = LaneKernel::for_math(opts.lane_math);
     let rows: Result<Vec<Vec<RunRow>>> = pool.install(|| {
         samples
             .par_chunks(width)
@@ -280,7 +288,7 @@ pub fn run_sweep(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepOutcome> 
                         if progress.cancelled() {
                             return Err(Error::Cancelled);
                         }
-                        let outcomes = chunk_outcomes(&built, c, opts.lanes, progress)?;
+                        let outcomes = chunk_outcomes(&built, c, opts.lanes, kernel, progress)?;
                         progress.inc(outcomes.len() as u64);
                         Ok(outcomes)
                     })
@@ -305,5 +313,11 @@ pub fn run_sweep(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepOutcome> 
     });
     progress.finish();
     let rows = rows?.into_iter().flatten().collect();
-    Ok(outcome_from_rows(spec.meta(), shard, rows))
+    let mut meta = spec.meta();
+    let vector = opts.lanes == LaneWidth::Four && kernel.math() == LaneMath::Vector;
+    meta.lanes = vector.then_some(LaneRecord {
+        math: LaneMath::Vector,
+        kernel,
+    });
+    Ok(outcome_from_rows(meta, shard, rows))
 }

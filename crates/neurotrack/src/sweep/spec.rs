@@ -363,6 +363,7 @@ impl SweepSpec {
             params: self.params.clone(),
             definition: serde_json::to_value(&self.file).expect("serialisable"),
             base_scenario: serde_json::to_value(&self.base_table).expect("serialisable"),
+            lanes: None,
         }
     }
 }

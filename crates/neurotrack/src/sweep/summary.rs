@@ -1,6 +1,6 @@
 //! Per-controller statistics and worst cases, and the `summary.json` / `summary.md` texts.
 
-use super::merge::{ShardInfo, SweepJson};
+use super::merge::{LaneRecord, ShardInfo, SweepJson};
 use super::params::ParamValue;
 use super::run::SweepOutcome;
 use super::runs::{runs_csv, RunRow, METRICS};
@@ -190,6 +190,8 @@ struct SummaryJson<'a> {
     percentiles: &'static str,
     worst_case: &'static str,
     per_controller: &'a [Summary],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lanes: Option<LaneRecord>,
 }
 
 const PERCENTILE_RULE: &str =
@@ -223,6 +225,7 @@ impl SweepOutcome {
             percentiles: PERCENTILE_RULE,
             worst_case: WORST_RULE,
             per_controller: &self.summaries,
+            lanes: self.meta.lanes,
         })
     }
 
@@ -408,6 +411,7 @@ mod tests {
                     params: p.clone(),
                     definition: serde_json::Value::Null,
                     base_scenario: serde_json::Value::Null,
+                    lanes: None,
                 },
                 (0, 1),
                 rows,
