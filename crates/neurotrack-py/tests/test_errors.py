@@ -214,6 +214,12 @@ def test_sweep_errors(cli, tmp_path):
         assert e.value.field == "lanes" and "1" in str(e.value) and "4" in str(e.value)
     msg = cli_error(cli, "sweep", "--config", str(f), "--lanes", "3", "--out", str(tmp_path / "o"))
     assert "--lanes" in msg and "must be 1" in msg
+    for math in ("fast", "Vector", ""):
+        with pytest.raises(nt.ConfigError) as e:
+            nt.sweep(spec, lane_math=math)
+        assert e.value.field == "lane_math" and "exact" in str(e.value) and "vector" in str(e.value)
+    msg = cli_error(cli, "sweep", "--config", str(f), "--lane-math", "fast", "--out", str(tmp_path / "o"))
+    assert "--lane-math" in msg and "vector" in msg
 
 
 def test_bad_python_types():

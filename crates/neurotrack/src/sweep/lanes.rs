@@ -1,5 +1,6 @@
 //! The runs of a sweep in batches of lanes ([`neurotrack_core::lanes`]): up to four scenarios of
-//! one controller stepped in lockstep, each lane the scalar run bit for bit.
+//! one controller stepped in lockstep on a [`LaneKernel`], each lane the scalar run bit for bit
+//! with exact math.
 
 use super::kernel::LaneKernel;
 use super::run::{outcome_of, Outcome};

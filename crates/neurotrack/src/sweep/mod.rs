@@ -50,6 +50,14 @@
 //! at a time. Every lane is the scalar run bit for bit, so the rows do not depend on the lane
 //! width, the batches or the shard split.
 //!
+//! A batch runs on one of three compiled copies of the lane kernel ([`LaneKernel`], chosen once
+//! per sweep by [`LaneKernel::for_math`]): this build's own (x86-64 baseline), or, on a CPU with
+//! every x86-64-v3 feature, one of two copies compiled for x86-64-v3 (AVX2) that the build script
+//! links in. With [`LaneMath::Exact`] (the default) that is the exact copy, libm lane by lane, and
+//! still bit for bit the scalar runs. With [`LaneMath::Vector`] it is the copy with `wide`'s
+//! vectorised `exp`/`sin`/`cos`: faster, about 1 ulp off, so no longer bit for bit, and the
+//! outputs say so ([`SweepMeta::lanes`]).
+//!
 //! # Outputs
 //!
 //! * `runs.csv`: one row per run, sorted by (sample, controller order of the sweep file), columns
