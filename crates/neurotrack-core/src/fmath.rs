@@ -2,16 +2,17 @@
 //!
 //! With the `std` feature the platform implementations are used (they are the fastest); without
 //! it the pure-Rust `libm` crate provides the same functions, so the core builds for `no_std`
-//! targets such as a robot's micro-controller.
+//! targets such as a robot's micro-controller. The feature `pure-libm` uses the `libm` crate
+//! with `std` too (an experiment: another valid libm).
 
 macro_rules! unary {
     ($($name:ident => $libm:ident),*) => {$(
         #[doc = concat!("`", stringify!($name), "(x)` for `f64`, with or without `std`.")]
         #[inline(always)]
         pub fn $name(x: f64) -> f64 {
-            #[cfg(feature = "std")]
+            #[cfg(all(feature = "std", not(feature = "pure-libm")))]
             { x.$name() }
-            #[cfg(not(feature = "std"))]
+            #[cfg(any(not(feature = "std"), feature = "pure-libm"))]
             { libm::$libm(x) }
         }
     )*};
@@ -22,11 +23,11 @@ unary!(sin => sin, cos => cos, exp => exp, sqrt => sqrt, ln => log, asin => asin
 /// `atan2(y, x)` for `f64`, with or without `std`.
 #[inline(always)]
 pub fn atan2(y: f64, x: f64) -> f64 {
-    #[cfg(feature = "std")]
+    #[cfg(all(feature = "std", not(feature = "pure-libm")))]
     {
         y.atan2(x)
     }
-    #[cfg(not(feature = "std"))]
+    #[cfg(any(not(feature = "std"), feature = "pure-libm"))]
     {
         libm::atan2(y, x)
     }
