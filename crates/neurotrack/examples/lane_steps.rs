@@ -76,12 +76,10 @@ fn main() {
     let checked = scn.check().unwrap();
     let c = &scn.controllers;
     if let Some(kernel) = args.next() {
-        let kernel = match kernel.as_str() {
-            "x86-64" => LaneKernel::Baseline,
-            "x86-64-v3" => LaneKernel::X86_64V3,
-            "x86-64-v3-vector" => LaneKernel::X86_64V3Vector,
-            other => panic!("kernel {other}: x86-64, x86-64-v3 or x86-64-v3-vector"),
-        };
+        let kernel = LaneKernel::ALL
+            .into_iter()
+            .find(|k| k.name() == kernel)
+            .unwrap_or_else(|| panic!("kernel {kernel}: x86-64, x86-64-v3 or x86-64-v3-vector"));
         let dnn_family = matches!(
             kind,
             ControllerKind::DnnIsm | ControllerKind::DnnIsmBl | ControllerKind::Ism

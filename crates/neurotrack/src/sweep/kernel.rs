@@ -23,6 +23,9 @@ pub enum LaneMath {
 }
 
 impl LaneMath {
+    /// Every math, in the order of the documentation.
+    pub const ALL: [LaneMath; 2] = [LaneMath::Exact, LaneMath::Vector];
+
     /// Its name: `exact` or `vector`.
     pub const fn name(self) -> &'static str {
         match self {
@@ -33,16 +36,17 @@ impl LaneMath {
 
     /// The math named `name` (`exact` or `vector`), else a configuration error naming `field`.
     pub fn from_name(name: &str, field: &str) -> Result<Self> {
-        match name {
-            "exact" => Ok(LaneMath::Exact),
-            "vector" => Ok(LaneMath::Vector),
-            _ => Err(Error::config(
-                field,
-                format!(
+        Self::ALL
+            .into_iter()
+            .find(|m| m.name() == name)
+            .ok_or_else(|| {
+                Error::config(
+                    field,
+                    format!(
                     "must be `exact` (libm lane by lane) or `vector` (vectorised), not `{name}`"
                 ),
-            )),
-        }
+                )
+            })
     }
 }
 
@@ -64,6 +68,13 @@ pub enum LaneKernel {
 }
 
 impl LaneKernel {
+    /// Every kernel.
+    pub const ALL: [LaneKernel; 3] = [
+        LaneKernel::Baseline,
+        LaneKernel::X86_64V3,
+        LaneKernel::X86_64V3Vector,
+    ];
+
     /// The kernel `math` runs on here: an x86-64-v3 copy where this binary has them (linked in
     /// by crates/neurotrack/build.rs) and the CPU has every x86-64-v3 feature, else
     /// [`LaneKernel::Baseline`] (so [`LaneMath::Vector`] is then exact).
