@@ -6,7 +6,7 @@
 //! of time (the random one hashes its seed with the hold interval's index), so a disturbance has no
 //! state, costs no allocation and gives the same value at every RK4 stage of the same instant.
 
-use crate::fmath::sin;
+use crate::math::sin;
 use crate::noise::uniform01;
 
 /// Largest number of sinusoids in one disturbance.

@@ -1,6 +1,6 @@
 //! Tracking error (4), its dynamics (5), the virtual inputs (6) and the LPV form (7)-(8).
 
-use crate::fmath::{cos, sin, sinc};
+use crate::math::{cos, sin, sinc};
 use crate::plant::{Input, Pose};
 use crate::reference::RefSample;
 use nalgebra::{Matrix2, Matrix3, Matrix3x2, Vector2, Vector3};

@@ -40,10 +40,10 @@ mod control_loop;
 pub mod controllers;
 mod disturbance;
 pub mod error;
-mod fmath;
 mod identifier;
 #[cfg(feature = "lanes")]
 pub mod lanes;
+pub mod math;
 mod metrics;
 mod noise;
 mod ode;
@@ -58,10 +58,10 @@ pub use control_loop::{ControlLoop, LoopConfig, LoopError, MeasurementHold};
 pub use disturbance::{
     AssumptionViolation, Disturbance, PiecewiseNoise, Sine, SlipBursts, MAX_SINES,
 };
-pub use fmath::{sinc, wrap_angle};
 pub use identifier::{
     b_pinv_apply, unmatched_projector, Activations, BarrierCrossed, DnnParams, DnnState, WeightMode,
 };
+pub use math::{sinc, wrap_angle};
 pub use metrics::{Metrics, MetricsAccumulator};
 pub use ode::{rk4_step, rk4_step_staged, OdeState, Stage};
 pub use param::{positive, InvalidParam};

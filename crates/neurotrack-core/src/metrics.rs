@@ -147,7 +147,7 @@ impl MetricsAccumulator {
         let span = t_end - self.t_first;
         let (rms_e, max_e) = if self.n_window > 0 {
             (
-                crate::fmath::sqrt(self.sum_sq_window / self.n_window as f64),
+                crate::math::sqrt(self.sum_sq_window / self.n_window as f64),
                 self.max_window,
             )
         } else {

@@ -23,6 +23,6 @@ pub fn uniform01(seed: u64, index: u64, channel: u64) -> f64 {
 pub fn normal(seed: u64, index: u64, channel: u64) -> f64 {
     let u1 = 1.0 - uniform01(seed, index, 2 * channel);
     let u2 = uniform01(seed, index, 2 * channel + 1);
-    crate::fmath::sqrt(-2.0 * crate::fmath::ln(u1))
-        * crate::fmath::cos(2.0 * core::f64::consts::PI * u2)
+    crate::math::sqrt(-2.0 * crate::math::ln(u1))
+        * crate::math::cos(2.0 * core::f64::consts::PI * u2)
 }

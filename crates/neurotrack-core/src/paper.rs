@@ -147,7 +147,7 @@ mod tests {
         let [x, y, th] = POSE0;
         let th_d = core::f64::consts::FRAC_PI_2;
         let (ex, ey) = (1.0 - x, 0.0 - y);
-        let (s, c) = (crate::fmath::sin(th), crate::fmath::cos(th));
+        let (s, c) = (crate::math::sin(th), crate::math::cos(th));
         let e = nalgebra::Vector3::new(th_d - th, c * ex + s * ey, c * ey - s * ex);
         let v = e.dot(&(p() * e));
         assert!((v - BARRIER_0).abs() < 5e-5, "{v}");

@@ -1,6 +1,6 @@
 //! The perturbed unicycle, eq. (1).
 
-use crate::fmath::{cos, sin};
+use crate::math::{cos, sin};
 use nalgebra::{Vector2, Vector3};
 
 /// Pose of the unicycle: position of the wheel-axle midpoint and heading (eq. (1)).

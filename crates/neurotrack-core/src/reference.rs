@@ -6,7 +6,7 @@
 //! and `theta_d(t) = theta_d(0) + int_0^t omega_d`, with `theta_d(0)` the tangent angle
 //! `atan2(y_d'(0), x_d'(0))` (see docs/paper-notes.md, eq. (3)).
 
-use crate::fmath::{atan2, cos, sin, sqrt};
+use crate::math::{atan2, cos, sin, sqrt};
 use nalgebra::Vector2;
 
 /// Position and its first two time derivatives of a reference curve at one instant.

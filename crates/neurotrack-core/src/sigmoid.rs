@@ -5,7 +5,7 @@
 //! vanishes at the reachable level set `c^T e = -ln(-a/b)` (a pole), or `sigma` grows without
 //! bound (`a = 0`). [`SigmoidEntry::pole`] tells which.
 
-use crate::fmath::{exp, ln};
+use crate::math::{exp, ln};
 use nalgebra::{Matrix2x3, Matrix3, Vector2, Vector3};
 
 /// One sigmoid `1 / (a + b exp(-c^T e))` (eq. (11)).

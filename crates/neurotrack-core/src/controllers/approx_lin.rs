@@ -18,7 +18,7 @@
 //! `-zeta a +- i a sqrt(1 - zeta^2)`, for `0 < zeta < 1` and `a > max |omega_d|` (so `k_y > 0`).
 
 use super::{Context, StatelessLaw};
-use crate::fmath::cos;
+use crate::math::cos;
 use crate::param::{positive, InvalidParam};
 use crate::plant::Input;
 use crate::reference::RefSample;

@@ -9,7 +9,7 @@
 //! `phi(e1) = sin(e1) e1 / 4`. See docs/paper-notes.md, eq. (30), for why this is a typo.
 
 use super::{Context, StatelessLaw};
-use crate::fmath::{cos, sin, sinc};
+use crate::math::{cos, sin, sinc};
 use crate::plant::Input;
 
 /// Controller (30).

@@ -20,8 +20,8 @@
 
 use super::{Context, Controller, Diagnostics, Fault};
 use crate::error::virtual_inputs;
-use crate::fmath::cos;
 use crate::identifier::{Activations, DnnParams, DnnState, WeightMode};
+use crate::math::cos;
 use crate::ode::OdeState;
 use crate::plant::Input;
 use crate::sigmoid::DenominatorMonitor;

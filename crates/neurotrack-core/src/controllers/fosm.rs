@@ -17,7 +17,7 @@
 //! has reached zero. `0 < eps < 1` keeps the arcsine defined.
 
 use super::{Context, StatelessLaw};
-use crate::fmath::{asin, cos};
+use crate::math::{asin, cos};
 use crate::param::{positive, InvalidParam};
 use crate::plant::Input;
 

@@ -5,7 +5,7 @@
 //! `v = v_d cos(e1) + K_x e2`, `omega = omega_d + v_d (K_y e3 + K_theta sin(e1))`.
 
 use super::{Context, StatelessLaw};
-use crate::fmath::{cos, sin};
+use crate::math::{cos, sin};
 use crate::plant::Input;
 
 /// Kanayama's 1990 tracking law.

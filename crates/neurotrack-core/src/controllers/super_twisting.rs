@@ -13,7 +13,7 @@
 
 use super::{Context, Controller, Fault};
 use crate::error::inputs_from_virtual;
-use crate::fmath::{sin, sqrt};
+use crate::math::{sin, sqrt};
 use crate::plant::Input;
 use nalgebra::Vector2;
 

@@ -33,11 +33,11 @@ pub trait LaneReal: SimdRealField<Element = f64> + Copy {
 impl LaneReal for f64 {
     #[inline(always)]
     fn lane_sin_cos(self) -> (f64, f64) {
-        (crate::fmath::sin(self), crate::fmath::cos(self))
+        (crate::math::sin(self), crate::math::cos(self))
     }
     #[inline(always)]
     fn lane_exp(self) -> f64 {
-        crate::fmath::exp(self)
+        crate::math::exp(self)
     }
     #[inline(always)]
     fn from_fn(mut f: impl FnMut(usize) -> f64) -> f64 {
@@ -63,8 +63,8 @@ impl LaneReal for WideF64x4 {
         {
             let a = self.0.to_array();
             (
-                Self::from_fn(|i| crate::fmath::sin(a[i])),
-                Self::from_fn(|i| crate::fmath::cos(a[i])),
+                Self::from_fn(|i| crate::math::sin(a[i])),
+                Self::from_fn(|i| crate::math::cos(a[i])),
             )
         }
     }
@@ -77,7 +77,7 @@ impl LaneReal for WideF64x4 {
         #[cfg(not(feature = "lanes-wide-math"))]
         {
             let a = self.0.to_array();
-            Self::from_fn(|i| crate::fmath::exp(a[i]))
+            Self::from_fn(|i| crate::math::exp(a[i]))
         }
     }
     #[inline(always)]

@@ -89,7 +89,7 @@ impl<T: LaneReal> SharedSines<T> {
             Some(LaneSines { offset, sines, n }) => {
                 let mut v = *offset;
                 for (amp, freq, phase) in &sines[..*n] {
-                    v += *amp * T::splat(crate::fmath::sin(freq * t + phase));
+                    v += *amp * T::splat(crate::math::sin(freq * t + phase));
                 }
                 v
             }
