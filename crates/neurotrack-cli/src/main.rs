@@ -141,13 +141,12 @@ enum Command {
         #[arg(long)]
         jobs: Option<usize>,
         /// Runs stepped at once per thread: 4 (the default) runs the controllers that have a
-        /// lane form four at a time in SIMD lanes, 1 one at a time; the results are the same
-        /// bit for bit.
+        /// lane form in SIMD lanes (four at a time, eight on AVX-512), 1 one at a time; the
+        /// results are the same bit for bit.
         #[arg(long, default_value_t = 4)]
         lanes: u64,
-        /// The lanes' exp, sin and cos: `exact` (the default; libm lane by lane, every lane the
-        /// scalar run bit for bit) or `vector` (vectorised, about 1 ulp off libm, on the
-        /// x86-64-v3 kernel where the CPU has AVX2 and FMA: faster, no longer bit for bit).
+        /// Accepted for compatibility and without effect: `exact` and `vector` give the same
+        /// bits (the lanes and the scalar runs share the project's own vectorised math).
         #[arg(long, default_value = "exact")]
         lane_math: String,
         /// Write into a folder that holds files not written by neurotrack (they are kept).
@@ -426,6 +425,7 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
                     progress: &bar,
                     lanes,
                     lane_math,
+                    kernel: None,
                 },
             )?;
             write_outputs_into(&dir, &outcome, Some(&progress::cancel_token()))?;

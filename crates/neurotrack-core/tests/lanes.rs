@@ -1,14 +1,14 @@
-//! The lane simulator against the scalar one: with one `f64` lane, and with four `WideF64x4`
-//! lanes, each lane must be the scalar run bit for bit (the same equations in the same order,
-//! lane-wise IEEE arithmetic, the same libm). With the feature `lanes-wide-math` the four lanes
-//! differ by the vectorised `exp`, `sin`, `cos` (about 1 ulp), and the tolerances of issue 15
-//! are checked instead.
+//! The lane simulator against the scalar one: with one `f64` lane, with 2, 4 and 8 lanes of
+//! `F64x`, and through every kernel of `run_batch` the CPU has, each lane must be the scalar run
+//! bit for bit (the same equations in the same order, lane-wise IEEE arithmetic, the project's
+//! own math). A kernel the CPU lacks is skipped, and the test says so.
 #![cfg(feature = "lanes")]
 
 use nalgebra::{Matrix2, Matrix3};
 use neurotrack_core::controllers::Controller;
+use neurotrack_core::lanes::kernel::{run_batch, BatchControllers, BatchEnd, LaneIsa};
+use neurotrack_core::lanes::{F64x, Real};
 use neurotrack_core::lanes::{LaneConfig, LaneControl, LaneOutcome, LaneRunner, LaneSimulator};
-use neurotrack_core::lanes::{LaneReal, WideF64x4};
 use neurotrack_core::prelude::*;
 use neurotrack_core::{divergence_bound, MeasurementNoise, MetricsAccumulator, WeightMode};
 
@@ -58,7 +58,7 @@ fn scalar_run<C: Controller>(cfg: SimConfig, ctl: C, n: u64, bbox: f64) -> LaneO
     }
 }
 
-fn lane_run<T: LaneReal, C: LaneControl + Clone>(
+fn lane_run<T: Real, C: LaneControl + Clone>(
     cfgs: &[SimConfig],
     ctls: &[C],
     n: u64,
@@ -237,24 +237,36 @@ fn one_f64_lane_stops_as_the_scalar_run() {
     );
 }
 
-/// Four wide lanes against four scalar runs, bit for bit.
-#[cfg(not(feature = "lanes-wide-math"))]
+/// Four runs in lanes of widths 2, 4 and 8 (the runs repeated to fill the lanes) against the
+/// four scalar runs, bit for bit.
 fn assert_four_lanes_are_scalar<C: Controller + LaneControl + Clone>(
     cfgs: &[SimConfig],
     ctls: [C; 4],
     n: u64,
 ) -> Vec<LaneOutcome> {
-    let got = lane_run::<WideF64x4, C>(cfgs, &ctls, n, 2.8);
-    for (i, (cfg, ctl)) in cfgs.iter().zip(ctls).enumerate() {
-        let want = scalar_run(*cfg, ctl, n, 2.8);
-        assert_same(&got[i], &want, &format!("lane {i} of 4"));
-    }
-    got
+    let want: Vec<LaneOutcome> = cfgs
+        .iter()
+        .zip(ctls.clone())
+        .map(|(cfg, ctl)| scalar_run(*cfg, ctl, n, 2.8))
+        .collect();
+    let check = |got: &[LaneOutcome], first: usize| {
+        for (i, g) in got.iter().enumerate() {
+            let width = got.len();
+            assert_same(g, &want[(first + i) % 4], &format!("lane {i} of {width}"));
+        }
+    };
+    let (c8, k8): (Vec<SimConfig>, Vec<C>) =
+        (0..8).map(|i| (cfgs[i % 4], ctls[i % 4].clone())).unzip();
+    check(&lane_run::<F64x<2>, C>(&cfgs[..2], &ctls[..2], n, 2.8), 0);
+    check(&lane_run::<F64x<2>, C>(&cfgs[2..], &ctls[2..], n, 2.8), 2);
+    check(&lane_run::<F64x<8>, C>(&c8, &k8, n, 2.8), 0);
+    let got = lane_run::<F64x<4>, C>(cfgs, &ctls, n, 2.8);
+    check(&got, 0);
+    got.to_vec()
 }
 
 #[test]
-#[cfg(not(feature = "lanes-wide-math"))]
-fn four_wide_lanes_are_four_scalar_runs_bit_for_bit() {
+fn lanes_of_every_width_are_the_scalar_runs_bit_for_bit() {
     let n = 5000;
     let cfgs = configs();
     let gains = |k: f64| Maghenem {
@@ -320,118 +332,68 @@ fn four_wide_lanes_are_four_scalar_runs_bit_for_bit() {
     assert_four_lanes_are_scalar(&noisy, [gains(4.0); 4], n);
 }
 
-#[cfg(feature = "lanes-wide-math")]
-fn rel(a: f64, b: f64) -> f64 {
-    if a == b {
-        0.0
-    } else {
-        (a - b).abs() / a.abs().max(b.abs())
-    }
-}
-
-#[cfg(feature = "lanes-wide-math")]
-fn metric_deviation(a: &Metrics, b: &Metrics) -> f64 {
-    a.available()
-        .iter()
-        .zip(b.available())
-        .map(|((_, x), (_, y))| match (x, y) {
-            (Some(x), Some(y)) => rel(*x, y),
-            (None, None) => 0.0,
-            _ => f64::INFINITY,
-        })
-        .fold(0.0, f64::max)
-}
-
-/// Four wide lanes against four scalar runs: the worst relative metric deviation.
-#[cfg(feature = "lanes-wide-math")]
-/// Four wide lanes against four scalar runs: the worst relative metric deviation (infinite when
-/// a status differs).
-fn four_lanes_against_scalar<C: Controller + LaneControl + Clone>(ctls: [C; 4], n: u64) -> f64 {
-    let cfgs = configs();
-    let got = lane_run::<WideF64x4, C>(&cfgs, &ctls, n, 2.8);
-    let mut worst: f64 = 0.0;
-    for i in 0..4 {
-        let want = scalar_run(cfgs[i], ctls[i].clone(), n, 2.8);
-        let status = |o: &LaneOutcome| o.fault.map(|f| f.status());
-        if status(&got[i]) != status(&want) {
-            return f64::INFINITY;
-        }
-        worst = worst.max(metric_deviation(&got[i].metrics, &want.metrics));
-    }
-    worst
-}
-
-#[test]
-#[cfg(feature = "lanes-wide-math")]
-fn wide_lanes_of_controllers_without_switching_agree_to_1e_9() {
-    let n = 20_000;
-    let gains = |k: f64| Maghenem {
-        kx: k,
-        ky: k,
-        ktheta: k,
-        as_printed: false,
-    };
-    let c30 = four_lanes_against_scalar([gains(4.0), gains(3.0), gains(5.0), gains(4.5)], n);
-    assert!(c30 < 1e-9, "c30: worst relative deviation {c30:e}");
-    let kan = |kx: f64| Kanayama {
-        kx,
-        ..Kanayama::default()
-    };
-    let k = four_lanes_against_scalar([kan(4.0), kan(3.0), kan(2.0), kan(5.0)], n);
-    assert!(k < 1e-9, "kanayama: worst relative deviation {k:e}");
-    // dnn-ism-bl has no switch, but its stiff learning law (P / Gamma) and sigmoids near their
-    // poles amplify the 1-ulp differences of exp: measured 7.2e-6 (tv_omega of one lane), the
-    // other metrics within 1e-9 (docs/performance.md, "Lanes").
-    let w = dnn(280.0, bl(), WeightMode::Adaptive, 2.245);
-    let b = four_lanes_against_scalar([w; 4], n);
-    assert!(b < 1e-4, "dnn-ism-bl: worst relative deviation {b:e}");
-}
-
-#[test]
-#[cfg(feature = "lanes-wide-math")]
-fn wide_lanes_of_switching_controllers_stay_close() {
-    // Chattering amplifies last-bit differences: the super-twisting controller (sign held over
-    // the period) stays close; the unit-vector switch of dnn-ism (eq. (20)) moves single runs
-    // (a run near its barrier can change status), so only most statuses and the rms error are
-    // asked for here; the ensemble statistics are checked on a study by the application.
-    let n = 10_000;
-    let st = four_lanes_against_scalar([SuperTwisting::default(); 4], n);
-    assert!(st < 1e-6, "super-twisting: worst relative deviation {st:e}");
-    let cfgs = configs();
-    let w = dnn(
-        280.0,
-        Reading::Working.options(),
-        WeightMode::Adaptive,
-        2.245,
-    );
-    let got = lane_run::<WideF64x4, DnnIsm>(&cfgs, &[w; 4], n, 2.8);
-    let mut same = 0;
-    for (i, cfg) in cfgs.iter().enumerate() {
-        let want = scalar_run(*cfg, w, n, 2.8);
-        if got[i].fault.map(|f| f.status()) == want.fault.map(|f| f.status()) {
-            same += 1;
-            if want.fault.is_none() {
-                let d = rel(got[i].metrics.rms_e, want.metrics.rms_e);
-                assert!(d < 0.01, "lane {i}: rms_e deviates by {d:e}");
-            }
-        }
-    }
-    assert!(same >= 3, "{same} of 4 statuses agree");
-}
-
 #[test]
 fn gather_takes_exactly_one_item_per_lane() {
     let cfgs = configs();
-    assert!(LaneConfig::<WideF64x4>::gather(&[]).is_none());
-    assert!(LaneConfig::<WideF64x4>::gather(&cfgs[..3]).is_none());
-    assert!(LaneConfig::<WideF64x4>::gather(&cfgs).is_some());
+    assert!(LaneConfig::<F64x<4>>::gather(&[]).is_none());
+    assert!(LaneConfig::<F64x<4>>::gather(&cfgs[..3]).is_none());
+    assert!(LaneConfig::<F64x<4>>::gather(&cfgs).is_some());
     let ctls = [Maghenem::paper(); 5];
-    assert!(Maghenem::gather::<WideF64x4>(&ctls[..3]).is_none());
-    assert!(Maghenem::gather::<WideF64x4>(&ctls).is_none());
-    assert!(Maghenem::gather::<WideF64x4>(&ctls[..4]).is_some());
-    assert!(Kanayama::gather::<WideF64x4>(&[]).is_none());
+    assert!(Maghenem::gather::<F64x<4>>(&ctls[..3]).is_none());
+    assert!(Maghenem::gather::<F64x<4>>(&ctls).is_none());
+    assert!(Maghenem::gather::<F64x<4>>(&ctls[..4]).is_some());
+    assert!(Kanayama::gather::<F64x<4>>(&[]).is_none());
     assert!(SuperTwisting::gather::<f64>(&[SuperTwisting::default(); 2]).is_none());
     let d = dnn(280.0, bl(), WeightMode::Adaptive, 2.245);
-    assert!(DnnIsm::gather::<WideF64x4>(&[d; 3]).is_none());
-    assert!(DnnIsm::gather::<WideF64x4>(&[]).is_none());
+    assert!(DnnIsm::gather::<F64x<4>>(&[d; 3]).is_none());
+    assert!(DnnIsm::gather::<F64x<4>>(&[]).is_none());
+}
+
+/// `run_batch` on every kernel this CPU has, against the scalar runs: the dispatch to AVX2 and
+/// AVX-512 changes no bit.
+#[test]
+fn every_available_kernel_gives_the_scalar_runs_bit_for_bit() {
+    let n = 3000;
+    let cfgs = configs();
+    let working = Reading::Working.options();
+    let ctls = [2.245, 2.0, 2.5, 1.9].map(|rho| dnn(280.0, working, WeightMode::Adaptive, rho));
+    let want: Vec<LaneOutcome> = cfgs
+        .iter()
+        .zip(ctls)
+        .map(|(cfg, ctl)| scalar_run(*cfg, ctl, n, 2.8))
+        .collect();
+    let runner = LaneRunner {
+        n_steps: n,
+        window_start: 1.0,
+        bbox_diagonal: 2.8,
+    };
+    for isa in LaneIsa::ALL {
+        if !isa.available() {
+            println!("kernel {} skipped: this CPU does not have it", isa.name());
+            continue;
+        }
+        let w = isa.lanes();
+        let c: Vec<DnnIsm> = (0..w).map(|i| ctls[i % 4]).collect();
+        let f: Vec<SimConfig> = (0..w).map(|i| cfgs[i % 4]).collect();
+        let path = Lissajous::paper();
+        let end = run_batch(isa, BatchControllers::DnnIsm(&c), &f, &path, runner, |_| {
+            true
+        });
+        let BatchEnd::Done(got) = end else {
+            panic!("kernel {}: {end:?}", isa.name())
+        };
+        for (i, g) in got.iter().enumerate().take(w) {
+            assert_same(g, &want[i % 4], &format!("kernel {} lane {i}", isa.name()));
+        }
+        // The wrong number of runs for the kernel is refused, not run.
+        let short = run_batch(
+            isa,
+            BatchControllers::DnnIsm(&c[..w - 1]),
+            &f,
+            &path,
+            runner,
+            |_| true,
+        );
+        assert_eq!(short, BatchEnd::Incompatible, "kernel {}", isa.name());
+    }
 }

@@ -283,6 +283,7 @@ pub fn sweep(
         progress,
         lanes: neurotrack::sweep::LaneWidth::from_count(lanes, "lanes")?,
         lane_math: neurotrack::sweep::LaneMath::from_name(lane_math, "lane_math")?,
+        kernel: None,
     };
     neurotrack::sweep::run_sweep(spec, &opts)
 }

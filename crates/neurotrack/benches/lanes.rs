@@ -1,14 +1,11 @@
 //! Scalar runs against batched lanes, side by side in one run (see docs/performance.md, "Lanes").
 //!
-//! - `lane-step/<controller>/{scalar,lanes-4}`: one control step of the paper scenario per
-//!   run, `sample` + `advance`; the throughput is in run-steps (a lanes-4 step is four).
-//! - `lane-step/<controller>/{x86-64,x86-64-v3,x86-64-v3-vector}`: the same steps as one batch of
-//!   the sweep's run loop (`LaneRunner`, metrics included) on each compiled lane kernel
-//!   (`neurotrack::sweep::LaneKernel`: the default build's, the AVX2 copy with libm lane by lane,
-//!   and the AVX2 + FMA copy with vectorised exp/sin/cos of `--lane-math vector`; the last two
-//!   skipped where the CPU lacks x86-64-v3).
-//! - `study/{lanes-1,lanes-4,lanes-4-vector}`: the README's Monte-Carlo study cut to 40 samples of 10 s
-//!   (5 controllers, 200 runs) through `run_sweep` on one thread.
+//! - `lane-step/<controller>/{scalar,<kernel>}`: one control step of the paper scenario per
+//!   run, scalar (`sample` + `advance`) and as one batch of the sweep's run loop on each kernel
+//!   this CPU has; the throughput is in run-steps.
+//! - `study/{lanes-1,lanes-<kernel>}`: the README's Monte-Carlo study cut to 40 samples of 10 s
+//!   (5 controllers, 200 runs) through `run_sweep` on one thread, one run at a time and in lanes
+//!   on each kernel this CPU has.
 //!
 //! Run: `cargo bench -p neurotrack --bench lanes`.
 
@@ -17,17 +14,17 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use neurotrack::sweep::{run_sweep, LaneKernel, LaneMath, LaneWidth, SweepOptions, SweepSpec};
+use neurotrack::sweep::{run_sweep, LaneKernel, LaneWidth, SweepOptions, SweepSpec};
 use neurotrack::{ControllerKind, Scenario};
 use neurotrack_core::controllers::Controller;
-use neurotrack_core::lanes::kernel::{BatchControllers, BatchEnd, BatchRequest};
-use neurotrack_core::lanes::{LaneConfig, LaneControl, LaneRunner, LaneSimulator, WideF64x4};
+use neurotrack_core::lanes::kernel::{run_batch, BatchControllers, BatchEnd};
+use neurotrack_core::lanes::{LaneControl, LaneRunner};
 use neurotrack_core::prelude::*;
 
-/// Four variants of the paper scenario (initial poses differ).
-fn configs(scn: &Scenario) -> Vec<SimConfig> {
+/// `n` variants of the paper scenario (initial poses differ).
+fn configs(scn: &Scenario, n: usize) -> Vec<SimConfig> {
     let c = scn.sim_config().unwrap();
-    (0..4)
+    (0..n)
         .map(|i| SimConfig {
             pose0: Pose::new(c.pose0.x + 0.002 * i as f64, c.pose0.y, c.pose0.theta),
             ..c
@@ -41,7 +38,7 @@ fn time_scalar<C: Controller + Clone>(scn: &Scenario, ctl: &C, iters: u64) -> Du
     let mut left = iters;
     while left > 0 {
         let n = left.min(60_000);
-        let mut sim = Simulator::new(scn.path().unwrap(), ctl.clone(), configs(scn)[0]).unwrap();
+        let mut sim = Simulator::new(scn.path().unwrap(), ctl.clone(), configs(scn, 1)[0]).unwrap();
         let start = Instant::now();
         for _ in 0..n {
             black_box(sim.sample().unwrap());
@@ -53,29 +50,7 @@ fn time_scalar<C: Controller + Clone>(scn: &Scenario, ctl: &C, iters: u64) -> Du
     total
 }
 
-/// `iters` run-steps in batches of four lanes (`iters / 4` lane steps).
-fn time_lanes<C: LaneControl + Clone>(scn: &Scenario, ctl: &C, iters: u64) -> Duration {
-    let mut total = Duration::ZERO;
-    let mut left = iters.div_ceil(4);
-    while left > 0 {
-        let n = left.min(60_000);
-        let ctls = vec![ctl.clone(); 4];
-        let lanes = C::gather::<WideF64x4>(&ctls).unwrap();
-        let cfg = LaneConfig::<WideF64x4>::gather(&configs(scn)).unwrap();
-        let mut sim = LaneSimulator::new(scn.path().unwrap(), lanes, cfg);
-        let start = Instant::now();
-        for _ in 0..n {
-            black_box(sim.sample());
-            sim.advance();
-        }
-        total += start.elapsed();
-        assert_eq!(sim.live(), 0b1111, "every lane runs");
-        left -= n;
-    }
-    total
-}
-
-/// `iters` run-steps as batches of the sweep's run loop on `kernel` (`iters / 4` lane steps).
+/// `iters` run-steps as batches of the sweep's run loop on `kernel` (`iters / lanes` lane steps).
 fn time_kernel(
     scn: &Scenario,
     ctls: BatchControllers<'_>,
@@ -83,8 +58,9 @@ fn time_kernel(
     iters: u64,
 ) -> Duration {
     let mut total = Duration::ZERO;
-    let mut left = iters.div_ceil(4);
-    let (cfgs, path) = (configs(scn), scn.path().unwrap());
+    let w = kernel.lanes();
+    let mut left = iters.div_ceil(w as u64);
+    let (cfgs, path) = (configs(scn, w), scn.path().unwrap());
     while left > 0 {
         let n = left.min(60_000);
         let runner = LaneRunner {
@@ -92,13 +68,13 @@ fn time_kernel(
             window_start: 0.0,
             bbox_diagonal: f64::NAN,
         };
-        let mut poll = |_| true;
-        let req = BatchRequest::new(ctls, &cfgs, &path, runner, &mut poll);
         let start = Instant::now();
-        let end = black_box(kernel.run_batch(&req));
+        let end = black_box(run_batch(kernel.isa(), ctls, &cfgs, &path, runner, |_| {
+            true
+        }));
         total += start.elapsed();
         assert!(
-            matches!(end, BatchEnd::Done(o) if o[..4].iter().all(|o| o.fault.is_none())),
+            matches!(end, BatchEnd::Done(o) if o[..w].iter().all(|o| o.fault.is_none())),
             "every lane runs"
         );
         left -= n;
@@ -116,17 +92,11 @@ fn bench_pair<C: Controller + LaneControl + Clone>(
     g.bench_function(format!("{name}/scalar"), |b| {
         b.iter_custom(|n| time_scalar(scn, &ctl, n))
     });
-    g.bench_function(format!("{name}/lanes-4"), |b| {
-        b.iter_custom(|n| time_lanes(scn, &ctl, n))
-    });
-    let ctls = vec![ctl; 4];
-    let mut kernels = vec![LaneKernel::Baseline];
-    if LaneKernel::x86_64_v3_available() {
-        kernels.extend([LaneKernel::X86_64V3, LaneKernel::X86_64V3Vector]);
-    }
-    for kernel in kernels {
+    let ctls = vec![ctl; 8];
+    for kernel in LaneKernel::ALL.into_iter().filter(|k| k.available()) {
+        let w = kernel.lanes();
         g.bench_function(format!("{name}/{}", kernel.name()), |b| {
-            b.iter_custom(|n| time_kernel(scn, batch(&ctls), kernel, n))
+            b.iter_custom(|n| time_kernel(scn, batch(&ctls[..w]), kernel, n))
         });
     }
 }
@@ -166,11 +136,11 @@ fn study(c: &mut Criterion) {
     let mut g = c.benchmark_group("study");
     g.sample_size(10);
     g.throughput(Throughput::Elements(200));
-    for (name, lanes, lane_math) in [
-        ("lanes-1", LaneWidth::One, LaneMath::Exact),
-        ("lanes-4", LaneWidth::Four, LaneMath::Exact),
-        ("lanes-4-vector", LaneWidth::Four, LaneMath::Vector),
-    ] {
+    let mut variants = vec![("lanes-1".to_string(), LaneWidth::One, None)];
+    for k in LaneKernel::ALL.into_iter().filter(|k| k.available()) {
+        variants.push((format!("lanes-{}", k.name()), LaneWidth::Four, Some(k)));
+    }
+    for (name, lanes, kernel) in variants {
         g.bench_function(name, |b| {
             b.iter(|| {
                 let o = run_sweep(
@@ -178,7 +148,7 @@ fn study(c: &mut Criterion) {
                     &SweepOptions {
                         jobs: Some(1),
                         lanes,
-                        lane_math,
+                        kernel,
                         ..Default::default()
                     },
                 )

@@ -1,13 +1,13 @@
 //! The controllers over lanes: the scalar laws of [`crate::controllers`] written over
-//! `T: LaneReal`, the same operations in the same order, with the branches as masks.
+//! `T: Real`, the same operations in the same order, with the branches as masks.
 
 use super::kinematics::{inputs_from_virtual, virtual_inputs, LaneContext, LaneInput};
-use super::{LaneReal, MAX_LANES};
+use super::{Real, MAX_LANES};
 use crate::controllers::{DnnIsm, Kanayama, Maghenem, NominalSign, SuperTwisting, SwitchLaw};
 use crate::identifier::WeightMode;
+use crate::math::{exp, sin_cos, Mask};
 use crate::sim::BLOW_UP;
 use nalgebra::{Matrix2, Matrix2x3, Matrix3, SMatrix, Vector2, Vector3};
-use simba::simd::SimdBool;
 
 /// The controller faults of one evaluation, per lane: the first one of each lane is kept.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -40,13 +40,13 @@ impl LaneFaults {
 
     /// Record a barrier fault in the lanes of `bits` that have none yet.
     #[inline(always)]
-    pub fn barrier<T: LaneReal>(&mut self, bits: u64, value: T, bound: T) {
+    pub fn barrier<T: Real>(&mut self, bits: u64, value: T, bound: T) {
         let new = bits & !self.any();
         if new != 0 {
             self.barrier |= new;
             for i in 0..T::LANES {
                 if new & (1 << i) != 0 {
-                    self.barrier_value[i] = (value.at(i), bound.at(i));
+                    self.barrier_value[i] = (value.lane(i), bound.lane(i));
                 }
             }
         }
@@ -60,7 +60,7 @@ impl LaneFaults {
 }
 
 /// A continuous state over lanes (see [`OdeState`](crate::OdeState)).
-pub trait LaneState<T: LaneReal>: Copy {
+pub trait LaneState<T: Real>: Copy {
     /// `self + h * k`.
     fn axpy(&self, h: T, k: &Self) -> Self;
     /// The lanes whose components are all finite.
@@ -69,7 +69,7 @@ pub trait LaneState<T: LaneReal>: Copy {
     fn blowup_bits(&self) -> u64;
 }
 
-impl<T: LaneReal, const R: usize, const C: usize> LaneState<T> for SMatrix<T, R, C> {
+impl<T: Real, const R: usize, const C: usize> LaneState<T> for SMatrix<T, R, C> {
     #[inline(always)]
     fn axpy(&self, h: T, k: &Self) -> Self {
         self + k * h
@@ -81,12 +81,11 @@ impl<T: LaneReal, const R: usize, const C: usize> LaneState<T> for SMatrix<T, R,
     #[inline(always)]
     fn blowup_bits(&self) -> u64 {
         let big = T::splat(BLOW_UP);
-        self.iter()
-            .fold(0, |m, x| m | x.simd_abs().simd_gt(big).bitmask())
+        self.iter().fold(0, |m, x| m | x.abs().gt(big).bits())
     }
 }
 
-impl<T: LaneReal> LaneState<T> for () {
+impl<T: Real> LaneState<T> for () {
     #[inline(always)]
     fn axpy(&self, _h: T, _k: &Self) -> Self {}
     #[inline(always)]
@@ -99,7 +98,7 @@ impl<T: LaneReal> LaneState<T> for () {
     }
 }
 
-impl<T: LaneReal, A: LaneState<T>, B: LaneState<T>> LaneState<T> for (A, B) {
+impl<T: Real, A: LaneState<T>, B: LaneState<T>> LaneState<T> for (A, B) {
     #[inline(always)]
     fn axpy(&self, h: T, k: &Self) -> Self {
         (self.0.axpy(h, &k.0), self.1.axpy(h, &k.1))
@@ -116,7 +115,7 @@ impl<T: LaneReal, A: LaneState<T>, B: LaneState<T>> LaneState<T> for (A, B) {
 
 /// A controller over lanes (see [`Controller`](crate::controllers::Controller)); faults go to
 /// a [`LaneFaults`] instead of an early return.
-pub trait LaneController<T: LaneReal> {
+pub trait LaneController<T: Real> {
     /// Continuous internal state.
     type State: LaneState<T>;
     /// What is held between samples besides the input.
@@ -145,7 +144,7 @@ pub trait LaneController<T: LaneReal> {
 
 /// A controller without state over lanes (see
 /// [`StatelessLaw`](crate::controllers::StatelessLaw)).
-pub trait LaneStateless<T: LaneReal> {
+pub trait LaneStateless<T: Real> {
     /// The law at one instant.
     fn law(&self, ctx: &LaneContext<T>) -> LaneInput<T>;
 }
@@ -153,7 +152,7 @@ pub trait LaneStateless<T: LaneReal> {
 /// The [`LaneController`] of a [`LaneStateless`] law: no state, nothing held.
 macro_rules! stateless_lane_controller {
     ($($ty:ident),*) => {$(
-        impl<T: LaneReal> LaneController<T> for $ty<T> {
+        impl<T: Real> LaneController<T> for $ty<T> {
             type State = ();
             type Hold = ();
             #[inline(always)]
@@ -189,25 +188,25 @@ stateless_lane_controller!(LaneMaghenem, LaneKanayama);
 /// numbers may differ.
 pub trait LaneControl: Sized {
     /// The lane form.
-    type Lanes<T: LaneReal>: LaneController<T>;
+    type Lanes<T: Real>: LaneController<T>;
     /// Pack `ctls` (exactly `T::LANES`), or `None` when their structure differs or their
     /// number is not `T::LANES`.
-    fn gather<T: LaneReal>(ctls: &[Self]) -> Option<Self::Lanes<T>>;
+    fn gather<T: Real>(ctls: &[Self]) -> Option<Self::Lanes<T>>;
 }
 
 /// `Some(ctls)` when there are exactly `T::LANES` of them.
-fn exactly<T: LaneReal, C>(ctls: &[C]) -> Option<&[C]> {
+fn exactly<T: Real, C>(ctls: &[C]) -> Option<&[C]> {
     (ctls.len() == T::LANES).then_some(ctls)
 }
 
 /// Lane `i` of `T` is `f(&items[i])`.
 #[inline]
-fn g<T: LaneReal, C>(items: &[C], f: impl Fn(&C) -> f64) -> T {
+fn g<T: Real, C>(items: &[C], f: impl Fn(&C) -> f64) -> T {
     T::from_fn(|i| f(&items[i]))
 }
 
 /// A matrix whose lane `i` is `f(&items[i])`.
-fn gm<T: LaneReal, C, const R: usize, const K: usize>(
+fn gm<T: Real, C, const R: usize, const K: usize>(
     items: &[C],
     f: impl Fn(&C) -> SMatrix<f64, R, K>,
 ) -> SMatrix<T, R, K> {
@@ -216,9 +215,9 @@ fn gm<T: LaneReal, C, const R: usize, const K: usize>(
 
 /// `sin(x)/x` with its limit at 0, as [`crate::sinc`], given `sin x`.
 #[inline(always)]
-fn sinc<T: LaneReal>(x: T, sin_x: T) -> T {
-    let near = x.simd_abs().simd_lt(T::splat(1e-6));
-    (T::one() - x * x / T::splat(6.0)).select(near, sin_x / x)
+fn sinc<T: Real>(x: T, sin_x: T) -> T {
+    let near = x.abs().lt(T::splat(1e-6));
+    T::select(near, T::one() - x * x / T::splat(6.0), sin_x / x)
 }
 
 /// Controller (30) over lanes.
@@ -230,12 +229,12 @@ pub struct LaneMaghenem<T> {
     as_printed: bool,
 }
 
-impl<T: LaneReal> LaneStateless<T> for LaneMaghenem<T> {
+impl<T: Real> LaneStateless<T> for LaneMaghenem<T> {
     /// The law (30), as [`Maghenem`]'s.
     #[inline(always)]
     fn law(&self, ctx: &LaneContext<T>) -> LaneInput<T> {
         let e = &ctx.e;
-        let (s, c) = e[0].lane_sin_cos();
+        let (s, c) = sin_cos(e[0]);
         let v = ctx.v_d() * c + self.kx * e[1];
         let lateral = if self.as_printed {
             e[1] * s * e[0] / T::splat(4.0)
@@ -248,8 +247,8 @@ impl<T: LaneReal> LaneStateless<T> for LaneMaghenem<T> {
 }
 
 impl LaneControl for Maghenem {
-    type Lanes<T: LaneReal> = LaneMaghenem<T>;
-    fn gather<T: LaneReal>(c: &[Self]) -> Option<LaneMaghenem<T>> {
+    type Lanes<T: Real> = LaneMaghenem<T>;
+    fn gather<T: Real>(c: &[Self]) -> Option<LaneMaghenem<T>> {
         let c = exactly::<T, _>(c)?;
         let same = c.iter().all(|x| x.as_printed == c[0].as_printed);
         same.then(|| LaneMaghenem {
@@ -269,12 +268,12 @@ pub struct LaneKanayama<T> {
     ktheta: T,
 }
 
-impl<T: LaneReal> LaneStateless<T> for LaneKanayama<T> {
+impl<T: Real> LaneStateless<T> for LaneKanayama<T> {
     /// As [`Kanayama`]'s law.
     #[inline(always)]
     fn law(&self, ctx: &LaneContext<T>) -> LaneInput<T> {
         let e = &ctx.e;
-        let (s, c) = e[0].lane_sin_cos();
+        let (s, c) = sin_cos(e[0]);
         let v = ctx.v_d() * c + self.kx * e[1];
         let omega = ctx.omega_d() + ctx.v_d() * (self.ky * e[2] + self.ktheta * s);
         LaneInput { v, omega }
@@ -282,8 +281,8 @@ impl<T: LaneReal> LaneStateless<T> for LaneKanayama<T> {
 }
 
 impl LaneControl for Kanayama {
-    type Lanes<T: LaneReal> = LaneKanayama<T>;
-    fn gather<T: LaneReal>(c: &[Self]) -> Option<LaneKanayama<T>> {
+    type Lanes<T: Real> = LaneKanayama<T>;
+    fn gather<T: Real>(c: &[Self]) -> Option<LaneKanayama<T>> {
         let c = exactly::<T, _>(c)?;
         Some(LaneKanayama {
             kx: g(c, |x| x.kx),
@@ -304,13 +303,13 @@ pub struct LaneSuperTwisting<T> {
 
 /// `sign(x)` (0 at 0 and for NaN), as the scalar controller's.
 #[inline(always)]
-fn sign<T: LaneReal>(x: T) -> T {
+fn sign<T: Real>(x: T) -> T {
     let z = T::zero();
-    let neg = (-T::one()).select(x.simd_lt(z), z);
-    T::one().select(x.simd_gt(z), neg)
+    let neg = T::select(x.lt(z), -T::one(), z);
+    T::select(x.gt(z), T::one(), neg)
 }
 
-impl<T: LaneReal> LaneController<T> for LaneSuperTwisting<T> {
+impl<T: Real> LaneController<T> for LaneSuperTwisting<T> {
     type State = Vector2<T>;
     type Hold = Vector2<T>;
 
@@ -329,9 +328,8 @@ impl<T: LaneReal> LaneController<T> for LaneSuperTwisting<T> {
         let e = &ctx.e;
         let s = Vector2::new(e[1], e[0] + self.k3 * e[2]);
         let sg = Vector2::new(sign(s[0]), sign(s[1]));
-        let ust =
-            |i: usize| -self.k1 * s[i].simd_abs().simd_sqrt() * sg[i] - self.k_lin * s[i] + z[i];
-        let (sin_e1, cos_e1) = e[0].lane_sin_cos();
+        let ust = |i: usize| -self.k1 * s[i].abs().sqrt() * sg[i] - self.k_lin * s[i] + z[i];
+        let (sin_e1, cos_e1) = sin_cos(e[0]);
         let tau2 = -ctx.omega_d() * e[2] + ust(0);
         let tau1 = self.k3 * (ctx.omega_d() * e[1] - ctx.v_d() * sin_e1) + ust(1);
         (
@@ -355,8 +353,8 @@ impl<T: LaneReal> LaneController<T> for LaneSuperTwisting<T> {
 }
 
 impl LaneControl for SuperTwisting {
-    type Lanes<T: LaneReal> = LaneSuperTwisting<T>;
-    fn gather<T: LaneReal>(c: &[Self]) -> Option<LaneSuperTwisting<T>> {
+    type Lanes<T: Real> = LaneSuperTwisting<T>;
+    fn gather<T: Real>(c: &[Self]) -> Option<LaneSuperTwisting<T>> {
         let c = exactly::<T, _>(c)?;
         Some(LaneSuperTwisting {
             k1: g(c, |x| x.k1),
@@ -384,7 +382,7 @@ pub struct LaneDnnState<T> {
     xi: Vector3<T>,
 }
 
-impl<T: LaneReal> LaneState<T> for LaneDnnState<T> {
+impl<T: Real> LaneState<T> for LaneDnnState<T> {
     #[inline(always)]
     fn axpy(&self, h: T, k: &Self) -> Self {
         Self {
@@ -442,7 +440,7 @@ pub struct LaneDnnIsm<T> {
     sampled: Option<(Matrix3<T>, Vector2<T>, T)>,
 }
 
-impl<T: LaneReal> LaneDnnIsm<T> {
+impl<T: Real> LaneDnnIsm<T> {
     /// `sigma1(e)`, `sigma2(e)` (eq. (11)), as [`DnnParams::activations`](crate::DnnParams).
     #[inline(always)]
     fn activations(&self, e: &Vector3<T>) -> (Matrix3<T>, Vector2<T>) {
@@ -450,7 +448,7 @@ impl<T: LaneReal> LaneDnnIsm<T> {
         let mut vals = [T::zero(); 11];
         for (k, (entry, v)) in self.entries.iter().zip(vals.iter_mut()).enumerate() {
             if !self.reuse_exp[k] {
-                x = (-entry.c.dot(e)).lane_exp();
+                x = exp(-entry.c.dot(e));
             }
             *v = T::one() / (entry.a + entry.b * x);
         }
@@ -497,7 +495,7 @@ impl<T: LaneReal> LaneDnnIsm<T> {
         let value = delta.dot(&p_delta);
         let gamma = self.delta_bar - value;
         if self.weights == WeightMode::Adaptive {
-            let crossed = !gamma.simd_gt(T::zero()).bitmask() & lanes_mask::<T>();
+            let crossed = !gamma.gt(T::zero()).bits() & lanes_mask::<T>();
             faults.barrier(crossed, value, self.delta_bar);
         }
         let matched = tau + x.w2 * s2;
@@ -520,11 +518,11 @@ impl<T: LaneReal> LaneDnnIsm<T> {
 
 /// The bits of the lanes of `T`.
 #[inline(always)]
-fn lanes_mask<T: LaneReal>() -> u64 {
+fn lanes_mask<T: Real>() -> u64 {
     (1u64 << T::LANES) - 1
 }
 
-impl<T: LaneReal> LaneController<T> for LaneDnnIsm<T> {
+impl<T: Real> LaneController<T> for LaneDnnIsm<T> {
     type State = LaneDnnState<T>;
     type Hold = Vector2<T>;
 
@@ -537,7 +535,7 @@ impl<T: LaneReal> LaneController<T> for LaneDnnIsm<T> {
         };
         if self.enforce_barrier() {
             let value = self.barrier_value(&x.e_hat, &ctx.e);
-            let crossed = !value.simd_lt(self.delta_bar).bitmask() & lanes_mask::<T>();
+            let crossed = !value.lt(self.delta_bar).bits() & lanes_mask::<T>();
             faults.barrier(crossed, value, self.delta_bar);
         }
         self.surface_origin = self.surface_error(ctx, &x);
@@ -556,7 +554,7 @@ impl<T: LaneReal> LaneController<T> for LaneDnnIsm<T> {
         let (s1, s2) = self.activations(&ctx.e);
         if self.enforce_barrier() {
             let barrier = self.barrier_value(&x.e_hat, &ctx.e);
-            let crossed = !barrier.simd_lt(self.delta_bar).bitmask() & lanes_mask::<T>();
+            let crossed = !barrier.lt(self.delta_bar).bits() & lanes_mask::<T>();
             faults.barrier(crossed, barrier, self.delta_bar);
         }
         let xs = self.surface_error(ctx, x) - self.surface_origin - x.xi;
@@ -573,21 +571,22 @@ impl<T: LaneReal> LaneController<T> for LaneDnnIsm<T> {
         };
         let w1s = x.w1 * (s1 * x.e_hat);
         let phi2 = Vector2::new(w1s[0], w1s[1]) + x.w2 * s2;
-        let n = s.norm();
+        // |s|, as nalgebra's `norm` of an `f64` vector computes it (sqrt of 0 + the dot).
+        let n = s.dot(&s).sqrt();
         let direction = match self.boundary_layer {
             None => {
                 let unit = s / n;
-                let positive = n.simd_gt(T::zero());
+                let positive = n.gt(T::zero());
                 Vector2::new(
-                    unit[0].select(positive, T::zero()),
-                    unit[1].select(positive, T::zero()),
+                    T::select(positive, unit[0], T::zero()),
+                    T::select(positive, unit[1], T::zero()),
                 )
             }
             Some(eps) => s / (n + eps),
         };
         let u1 = -phi2 - direction * self.rho;
         let tau = u0 + u1;
-        let cos_e1 = ctx.e[0].lane_sin_cos().1;
+        let cos_e1 = sin_cos(ctx.e[0]).1;
         let input = inputs_from_virtual(ctx, cos_e1, &tau);
         self.sampled = Some((s1, s2, cos_e1));
         faults.non_finite(!input.finite_bits() & lanes_mask::<T>());
@@ -608,7 +607,7 @@ impl<T: LaneReal> LaneController<T> for LaneDnnIsm<T> {
             (true, Some(sampled)) => sampled,
             _ => {
                 let (s1, s2) = self.activations(&ctx.e);
-                (s1, s2, ctx.e[0].lane_sin_cos().1)
+                (s1, s2, sin_cos(ctx.e[0]).1)
             }
         };
         let tau = virtual_inputs(ctx, cos_e1, input);
@@ -625,9 +624,9 @@ impl<T: LaneReal> LaneController<T> for LaneDnnIsm<T> {
 }
 
 impl LaneControl for DnnIsm {
-    type Lanes<T: LaneReal> = LaneDnnIsm<T>;
+    type Lanes<T: Real> = LaneDnnIsm<T>;
 
-    fn gather<T: LaneReal>(c: &[Self]) -> Option<LaneDnnIsm<T>> {
+    fn gather<T: Real>(c: &[Self]) -> Option<LaneDnnIsm<T>> {
         let c = exactly::<T, _>(c)?;
         let c0 = &c[0];
         let bl = |x: &DnnIsm| match x.opts.switch {
@@ -692,7 +691,8 @@ impl LaneControl for DnnIsm {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use simba::simd::{SimdValue, WideF64x4};
+    use crate::math::F64x;
+    type WideF64x4 = F64x<4>;
 
     #[test]
     fn the_first_fault_of_a_lane_is_kept() {

@@ -1,6 +1,6 @@
 //! The unicycle (1), the tracking error (4) and the virtual inputs (6) over lanes.
 
-use super::LaneReal;
+use super::Real;
 use crate::reference::RefSample;
 use nalgebra::{Vector2, Vector3};
 
@@ -24,14 +24,14 @@ pub struct LaneInput<T> {
     pub omega: T,
 }
 
-impl<T: LaneReal> LaneInput<T> {
+impl<T: Real> LaneInput<T> {
     /// [`Input::saturate`](crate::Input::saturate) per lane: `clamp` keeps NaN, as `f64::clamp`.
     #[inline(always)]
     pub fn saturate(self, v_max: T, omega_max: T) -> Self {
         let clamp = |x: T, m: T| {
             let lo = -m;
-            let x = lo.select(x.simd_lt(lo), x);
-            m.select(x.simd_gt(m), x)
+            let x = T::select(x.lt(lo), lo, x);
+            T::select(x.gt(m), m, x)
         };
         Self {
             v: clamp(self.v, v_max),
@@ -62,7 +62,7 @@ pub struct LaneContext<T> {
     pub e: Vector3<T>,
 }
 
-impl<T: LaneReal> LaneContext<T> {
+impl<T: Real> LaneContext<T> {
     /// The context at `t`, with `(sin theta, cos theta)` of the measured pose given.
     #[inline(always)]
     pub fn new(t: f64, pose: LanePose<T>, sin_cos: (T, T), r: RefSample, theta_d: T) -> Self {
@@ -91,7 +91,7 @@ impl<T: LaneReal> LaneContext<T> {
 /// Eq. (4) per lane, the same expression as [`crate::error::tracking_error`], with
 /// `(sin theta, cos theta)` computed once by the caller (the plant rate (1) uses them too).
 #[inline(always)]
-pub fn tracking_error<T: LaneReal>(
+pub fn tracking_error<T: Real>(
     pose: &LanePose<T>,
     (s, c): (T, T),
     r: &RefSample,
@@ -104,11 +104,7 @@ pub fn tracking_error<T: LaneReal>(
 /// Eq. (1) per lane, the same expression as [`crate::unicycle_rate`]: `(x', y', theta')` with
 /// `d = (d1, d2)` and `(sin theta, cos theta)` of the true heading.
 #[inline(always)]
-pub fn unicycle_rate<T: LaneReal>(
-    (s, c): (T, T),
-    input: &LaneInput<T>,
-    d: &Vector2<T>,
-) -> Vector3<T> {
+pub fn unicycle_rate<T: Real>((s, c): (T, T), input: &LaneInput<T>, d: &Vector2<T>) -> Vector3<T> {
     let gain_v = (T::one() + d[1]) * input.v;
     Vector3::new(gain_v * c, gain_v * s, (T::one() + d[0]) * input.omega)
 }
@@ -116,18 +112,14 @@ pub fn unicycle_rate<T: LaneReal>(
 /// Eq. (6) per lane, as [`crate::error::virtual_inputs`], with `cos(e1)` given:
 /// `tau1 = omega_d - omega`, `tau2 = v_d cos(e1) - v`.
 #[inline(always)]
-pub fn virtual_inputs<T: LaneReal>(
-    ctx: &LaneContext<T>,
-    cos_e1: T,
-    u: &LaneInput<T>,
-) -> Vector2<T> {
+pub fn virtual_inputs<T: Real>(ctx: &LaneContext<T>, cos_e1: T, u: &LaneInput<T>) -> Vector2<T> {
     Vector2::new(ctx.omega_d() - u.omega, ctx.v_d() * cos_e1 - u.v)
 }
 
 /// The inverse of eq. (6) per lane, as [`crate::error::inputs_from_virtual`], with `cos(e1)`
 /// given: `omega = omega_d - tau1`, `v = v_d cos(e1) - tau2`.
 #[inline(always)]
-pub fn inputs_from_virtual<T: LaneReal>(
+pub fn inputs_from_virtual<T: Real>(
     ctx: &LaneContext<T>,
     cos_e1: T,
     tau: &Vector2<T>,

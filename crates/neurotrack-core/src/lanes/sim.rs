@@ -3,17 +3,17 @@
 
 use super::controllers::{LaneController, LaneFaults, LaneState};
 use super::kinematics::{tracking_error, unicycle_rate, LaneContext, LaneInput, LanePose};
-use super::{LaneReal, MAX_LANES};
+use super::{Real, MAX_LANES};
 use crate::controllers::Fault;
 use crate::disturbance::{Disturbance, MAX_SINES};
 use crate::identifier::BarrierCrossed;
+use crate::math::{sin_cos, Mask};
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::reference::{sample, Path, RefSample};
 use crate::sim::{
     divergence_bound, reference_finite, MeasurementNoise, Quantity, SimConfig, SimFault, StopReason,
 };
 use nalgebra::{Vector2, Vector3, Vector4};
-use simba::simd::SimdBool;
 
 /// [`SimConfig`] over lanes: one step `dt` for all, the rest per lane (built by
 /// [`LaneConfig::gather`] only, so that its shared terms always match its lanes).
@@ -55,7 +55,7 @@ struct LaneSines<T> {
     n: usize,
 }
 
-impl<T: LaneReal> SharedSines<T> {
+impl<T: Real> SharedSines<T> {
     fn new(d: &[Disturbance]) -> Self {
         let d0 = &d[0];
         let shared = d.iter().all(|x| {
@@ -98,7 +98,7 @@ impl<T: LaneReal> SharedSines<T> {
     }
 }
 
-impl<T: LaneReal> LaneConfig<T> {
+impl<T: Real> LaneConfig<T> {
     /// Pack `cfgs` (exactly `T::LANES`), or `None` when their `dt` differs, or some have a
     /// saturation or measurement noise and others not.
     pub fn gather(cfgs: &[SimConfig]) -> Option<Self> {
@@ -169,7 +169,7 @@ struct Held<T, H> {
 
 /// The closed loop of `T::LANES` scenarios that share the reference `P` and the structure of
 /// the controller `C`.
-pub struct LaneSimulator<T: LaneReal, P: Path, C: LaneController<T>> {
+pub struct LaneSimulator<T: Real, P: Path, C: LaneController<T>> {
     path: P,
     controller: C,
     cfg: LaneConfig<T>,
@@ -189,7 +189,7 @@ fn non_finite(q: Quantity) -> impl Fn(usize) -> StopReason {
     move |_| StopReason::NonFinite(q)
 }
 
-impl<T: LaneReal, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
+impl<T: Real, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
     /// Set up every lane at `t = 0`, as [`Simulator::new`](crate::Simulator::new); a lane that
     /// the scalar simulator would refuse is retired at once with the same fault.
     pub fn new(path: P, mut controller: C, cfg: LaneConfig<T>) -> Self {
@@ -276,6 +276,7 @@ impl<T: LaneReal, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
     }
 
     /// The checks of `Simulator::non_finite_inputs`, in its order.
+    #[inline(always)]
     fn check_inputs(
         &mut self,
         t: f64,
@@ -293,7 +294,7 @@ impl<T: LaneReal, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
         self.retire(!ctx.e.finite_bits(), t, non_finite(Quantity::TrackingError));
     }
 
-    #[inline]
+    #[inline(always)]
     fn noise_at(cfg: &LaneConfig<T>, k: u64) -> Option<Vector3<T>> {
         cfg.noise.as_ref().map(|n| {
             let mut v = [Vector3::zeros(); MAX_LANES];
@@ -330,7 +331,7 @@ impl<T: LaneReal, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
         pl: &Vector4<T>,
         noise: &Option<Vector3<T>>,
     ) -> (LaneContext<T>, (T, T)) {
-        let sc = pl[2].lane_sin_cos();
+        let sc = sin_cos(pl[2]);
         let pose = LanePose {
             x: pl[0],
             y: pl[1],
@@ -344,7 +345,7 @@ impl<T: LaneReal, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
                     y: pose.y + n[1],
                     theta: pose.theta + n[2],
                 };
-                LaneContext::new(t, m, m.theta.lane_sin_cos(), r, pl[3])
+                LaneContext::new(t, m, sin_cos(m.theta), r, pl[3])
             }
         };
         (ctx, sc)
@@ -352,6 +353,7 @@ impl<T: LaneReal, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
 
     /// Sample every live lane at `t_k` and hold its input, as
     /// [`Simulator::sample`](crate::Simulator::sample); the lanes that fail are retired.
+    #[inline(always)]
     pub fn sample(&mut self) -> LaneRecord<T> {
         let t = self.time();
         let noise = Self::noise_at(&self.cfg, self.k);
@@ -370,11 +372,11 @@ impl<T: LaneReal, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
             None => ctx.e,
         };
         self.retire(!e.finite_bits(), t, non_finite(Quantity::TrackingError));
-        let over = e.norm_squared().simd_gt(self.e_bound_sq).bitmask();
+        let over = e.dot(&e).gt(self.e_bound_sq).bits();
         if over & self.live != 0 {
-            let (norm, bound) = (e.norm(), self.e_bound);
+            let (norm, bound) = (e.dot(&e).sqrt(), self.e_bound);
             self.retire(over, t, |i| StopReason::ErrorBound {
-                e_norm: norm.at(i),
+                e_norm: norm.lane(i),
                 bound: bound[i],
             });
         }
@@ -401,6 +403,7 @@ impl<T: LaneReal, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
     ///
     /// # Panics
     /// If called before [`Self::sample`].
+    #[inline(always)]
     pub fn advance(&mut self) {
         let held = self.held.expect("sample() must precede advance()");
         let t0 = self.time();
@@ -505,7 +508,8 @@ pub struct LaneRunner {
 impl LaneRunner {
     /// Run every lane of `sim` to the horizon or its stop. `poll(steps)` is called every 4096
     /// steps; returning `false` abandons the batch (`None`).
-    pub fn run<T: LaneReal, P: Path, C: LaneController<T>>(
+    #[inline(always)]
+    pub fn run<T: Real, P: Path, C: LaneController<T>>(
         &self,
         sim: &mut LaneSimulator<T, P, C>,
         mut poll: impl FnMut(u64) -> bool,
@@ -520,22 +524,22 @@ impl LaneRunner {
             }
             let rec = sim.sample();
             let ok = sim.live();
-            let e_norm = rec.e.norm();
+            let e_norm = rec.e.dot(&rec.e).sqrt();
             if k == 0 {
                 let mut bound = [f64::INFINITY; MAX_LANES];
                 for i in lanes(ok) {
-                    bound[i] = divergence_bound(self.bbox_diagonal, e_norm.at(i));
+                    bound[i] = divergence_bound(self.bbox_diagonal, e_norm.lane(i));
                 }
                 sim.set_divergence_bounds(bound);
             }
             for i in lanes(ok) {
-                acc[i].push_error(rec.t, e_norm.at(i));
+                acc[i].push_error(rec.t, e_norm.lane(i));
             }
             if k == n {
                 break;
             }
             for i in lanes(ok) {
-                acc[i].push_input(rec.input.v.at(i), rec.input.omega.at(i), dt);
+                acc[i].push_input(rec.input.v.lane(i), rec.input.omega.lane(i), dt);
             }
             sim.advance();
             if k % 4096 == 4095 && !poll(4096) {

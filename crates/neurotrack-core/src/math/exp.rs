@@ -21,7 +21,7 @@ const P4: f64 = -1.653_390_220_546_525_153_90e-6; // 0xBEBBBD41 C5D26BF1
 const P5: f64 = 4.138_136_797_057_238_460_39e-8; // 0x3E663769 72BEA4D0
 
 /// `e^x`, lane-wise, within 1 ulp (measured: docs/performance.md, "Math").
-#[inline(always)]
+#[inline]
 pub fn exp<T: Real>(x: T) -> T {
     let s = T::splat;
     let x = T::select(x.gt(s(710.0)), s(710.0), x);

@@ -40,7 +40,7 @@ const C5: f64 = 2.087_572_321_298_174_827_90e-9; // 0x3E21EE9E BDB4B1C4
 const C6: f64 = -1.135_964_755_778_819_482_65e-11; // 0xBDA8FAE9 BE8838D4
 
 /// `(sin x, cos x)`, lane-wise, each within 1 ulp (measured: docs/performance.md, "Math").
-#[inline(always)]
+#[inline]
 pub fn sin_cos<T: Real>(x: T) -> (T, T) {
     let (q, y0, y1) = reduce(x);
     kernels(q, y0, y1)
@@ -48,7 +48,7 @@ pub fn sin_cos<T: Real>(x: T) -> (T, T) {
 
 /// `x = n pi/2 + y0 + y1` with `|y0 + y1| <= pi/4` (about), and the quadrant `q` of `n` as a real
 /// in `{-2, -1, 0, 1, 2}` (`q = n mod 4`, up to a multiple of 4).
-#[inline(always)]
+#[inline]
 fn reduce<T: Real>(x: T) -> (T, T, T) {
     let s = T::splat;
     let medium = x.abs().lt(s(MEDIUM));
@@ -91,7 +91,7 @@ fn reduce<T: Real>(x: T) -> (T, T, T) {
 }
 
 /// fdlibm's `k_sin` (with the tail `y1`) and `k_cos` at `y0 + y1`, placed in quadrant `q`.
-#[inline(always)]
+#[inline]
 fn kernels<T: Real>(q: T, y0: T, y1: T) -> (T, T) {
     let s = T::splat;
     let z = y0 * y0;

@@ -1,6 +1,6 @@
-//! The runs of a sweep in batches of lanes ([`neurotrack_core::lanes`]): up to four scenarios of
-//! one controller stepped in lockstep on a [`LaneKernel`], each lane the scalar run bit for bit
-//! with exact math.
+//! The runs of a sweep in batches of lanes ([`neurotrack_core::lanes`]): up to
+//! [`LaneKernel::lanes`] scenarios of one controller stepped in lockstep on a [`LaneKernel`], each
+//! lane the scalar run bit for bit.
 
 use super::kernel::LaneKernel;
 use super::run::{outcome_of, Outcome};
@@ -11,7 +11,7 @@ use crate::runner::{MetricsJson, RunGrid, MAX_BBOX_SAMPLES};
 use crate::scenario::{Checked, Scenario};
 use crate::status::RunStatus;
 use neurotrack_core::controllers::DnnIsm;
-use neurotrack_core::lanes::kernel::{BatchControllers, BatchEnd, BatchRequest};
+use neurotrack_core::lanes::kernel::{BatchControllers, BatchEnd};
 use neurotrack_core::lanes::{LaneOutcome, LaneRunner, MAX_LANES};
 use neurotrack_core::SimConfig;
 
@@ -20,20 +20,29 @@ use neurotrack_core::SimConfig;
 pub enum LaneWidth {
     /// One run at a time (the scalar simulator).
     One,
-    /// Four runs of the same controller in lockstep, in `WideF64x4` lanes, where the controller
-    /// has a lane form (`dnn-ism`, `dnn-ism-bl`, `ism`, `c30`, `kanayama`, `super-twisting`);
-    /// the others run one at a time. The default: every lane is the scalar run bit for bit, so
-    /// the results are the same as with [`LaneWidth::One`].
+    /// Runs of the same controller in lockstep, in lanes (four a batch, eight on the AVX-512
+    /// kernel: [`LaneKernel::lanes`]), where the controller has a lane form (`dnn-ism`,
+    /// `dnn-ism-bl`, `ism`, `c30`, `kanayama`, `super-twisting`); the others run one at a time.
+    /// The default: every lane is the scalar run bit for bit, so the results are the same as
+    /// with [`LaneWidth::One`].
     #[default]
     Four,
 }
 
 impl LaneWidth {
-    /// The number of lanes (`1` or `4`).
+    /// The number of runs `--lanes` names (`1` or `4`).
     pub const fn get(self) -> usize {
         match self {
             LaneWidth::One => 1,
             LaneWidth::Four => 4,
+        }
+    }
+
+    /// The runs of one batch on `kernel`: 1, or the kernel's lanes.
+    pub const fn batch(self, kernel: LaneKernel) -> usize {
+        match self {
+            LaneWidth::One => 1,
+            LaneWidth::Four => kernel.lanes(),
         }
     }
 
@@ -53,7 +62,7 @@ impl LaneWidth {
 /// One run of a batch: its scenario, validated.
 pub(super) type BatchRun<'a> = (&'a Scenario, &'a Checked);
 
-/// Run `runs` (at most 4) of `kind` as one batch, a partial batch padded with copies of its last
+/// Run `runs` (at most `kernel.lanes()`) of `kind` as one batch, a partial batch padded with copies of its last
 /// run (whose results are dropped). `None` when they cannot share a batch (different references,
 /// steps, windows or controller structure) or `kind` has no lane form (the one place that says
 /// which controllers have one): the caller runs them one at a time. A run whose
@@ -105,7 +114,7 @@ fn batch<C: Clone>(
     // lane's reference): through their `Debug` text, which keeps the sign of zero.
     let reference = |s: &Scenario| format!("{:?}", s.reference);
     let (r0, shape0) = (reference(scn0), shape(scn0));
-    let same = runs.len() <= 4
+    let same = runs.len() <= kernel.lanes()
         && runs
             .iter()
             .all(|(s, _)| reference(s) == r0 && shape(s) == shape0);
@@ -113,7 +122,7 @@ fn batch<C: Clone>(
         return None;
     }
     let mut outcomes: Vec<Option<Outcome>> = vec![None; runs.len()];
-    let mut lanes: Vec<(usize, C, SimConfig)> = Vec::with_capacity(4);
+    let mut lanes: Vec<(usize, C, SimConfig)> = Vec::with_capacity(kernel.lanes());
     for (j, (scn, checked)) in runs.iter().enumerate() {
         match build(scn, checked) {
             Ok(ctl) => lanes.push((j, ctl, scn.sim_config().expect("validated by check()"))),
@@ -122,7 +131,7 @@ fn batch<C: Clone>(
     }
     if let Some(last) = lanes.last().cloned() {
         let live = lanes.len();
-        while lanes.len() < 4 {
+        while lanes.len() < kernel.lanes() {
             lanes.push(last.clone());
         }
         let ctls: Vec<C> = lanes.iter().map(|(_, c, _)| c.clone()).collect();
@@ -142,7 +151,7 @@ fn batch<C: Clone>(
         .collect()))
 }
 
-/// The closed loop of four lanes, as `runner::simulate_into` runs one (the same step count,
+/// The closed loop of a batch of lanes, as `runner::simulate_into` runs one (the same step count,
 /// metrics window and divergence rule), on `kernel`; `None` when the controllers or
 /// configurations cannot share lanes.
 fn simulate(
@@ -165,9 +174,10 @@ fn simulate(
         window_start,
         bbox_diagonal,
     };
-    let mut poll = |_| !progress.cancelled();
-    let req = BatchRequest::new(ctls, cfgs, &path, runner, &mut poll);
-    match kernel.run_batch(&req) {
+    let poll = |_| !progress.cancelled();
+    let end =
+        neurotrack_core::lanes::kernel::run_batch(kernel.isa(), ctls, cfgs, &path, runner, poll);
+    match end {
         BatchEnd::Done(o) => Some(Ok(o)),
         BatchEnd::Incompatible => None,
         BatchEnd::Cancelled => Some(Err(Error::Cancelled)),

@@ -42,21 +42,17 @@
 //!
 //! # Lanes
 //!
-//! The samples run in chunks of four ([`SweepOptions::lanes`], [`LaneWidth::Four`] by default;
-//! `--lanes` on the command line). In a chunk, each controller that has a lane form (dnn-ism,
-//! dnn-ism-bl, ism, c30, kanayama, super-twisting) runs its valid samples as one batch of
-//! [`neurotrack_core::lanes`], padded to four with copies of the last; runs that cannot share a
-//! batch (different references, steps or controller structure) and the other controllers run one
-//! at a time. Every lane is the scalar run bit for bit, so the rows do not depend on the lane
-//! width, the batches or the shard split.
+//! The samples run in chunks of one batch ([`SweepOptions::lanes`], [`LaneWidth::Four`] by
+//! default; `--lanes` on the command line): four samples, or eight on the AVX-512 kernel. In a
+//! chunk, each controller that has a lane form (dnn-ism, dnn-ism-bl, ism, c30, kanayama,
+//! super-twisting) runs its valid samples as one batch of [`neurotrack_core::lanes`], padded with
+//! copies of the last; runs that cannot share a batch (different references, steps or controller
+//! structure) and the other controllers run one at a time. Every lane is the scalar run bit for
+//! bit, so the rows do not depend on the lane width, the batches, the kernel or the shard split.
 //!
-//! A batch runs on one of three compiled copies of the lane kernel ([`LaneKernel`], chosen once
-//! per sweep by [`LaneKernel::for_math`]): this build's own (x86-64 baseline), or, on a CPU with
-//! every x86-64-v3 feature, one of two copies compiled for x86-64-v3 (AVX2) that the build script
-//! links in. With [`LaneMath::Exact`] (the default) that is the exact copy, libm lane by lane, and
-//! still bit for bit the scalar runs. With [`LaneMath::Vector`] it is the copy with `wide`'s
-//! vectorised `exp`/`sin`/`cos`: faster, about 1 ulp off, so no longer bit for bit, and the
-//! outputs say so ([`SweepMeta::lanes`]).
+//! A batch runs on the widest kernel this CPU has ([`LaneKernel::detect`]: the x86-64 baseline,
+//! AVX2 or AVX-512, one compilation with the instruction set chosen at run time), or on
+//! [`SweepOptions::kernel`]. `--lane-math` ([`LaneMath`]) is accepted and has no effect.
 //!
 //! # Outputs
 //!

@@ -3,7 +3,7 @@
 use super::cfg_err;
 use super::kernel::{LaneKernel, LaneMath};
 use super::lanes::{run_batch, BatchRun, LaneWidth};
-use super::merge::{outcome_from_rows, LaneRecord, SweepMeta};
+use super::merge::{outcome_from_rows, SweepMeta};
 use super::params::ParamValue;
 use super::runs::RunRow;
 use super::shard::check_shard;
@@ -28,9 +28,11 @@ pub struct SweepOptions<'a> {
     /// Runs stepped at once per thread ([`LaneWidth::Four`] by default; the results are the same
     /// bit for bit with [`LaneWidth::One`]).
     pub lanes: LaneWidth,
-    /// The lanes' `exp`, `sin`, `cos` ([`LaneMath::Exact`] by default: bit for bit the scalar
-    /// runs; [`LaneMath::Vector`]: vectorised, on the x86-64-v3 kernel where the CPU has it).
+    /// Accepted and without effect: both [`LaneMath`] names give the same bits.
     pub lane_math: LaneMath,
+    /// The lane kernel (`None`, the default: the widest this CPU runs, [`LaneKernel::detect`]);
+    /// every kernel gives the same bits, so this only changes the speed.
+    pub kernel: Option<LaneKernel>,
 }
 
 impl Default for SweepOptions<'_> {
@@ -41,6 +43,7 @@ impl Default for SweepOptions<'_> {
             progress: &crate::progress::NoProgress,
             lanes: LaneWidth::default(),
             lane_math: LaneMath::default(),
+            kernel: None,
         }
     }
 }
@@ -52,6 +55,7 @@ impl std::fmt::Debug for SweepOptions<'_> {
             .field("shard", &self.shard)
             .field("lanes", &self.lanes)
             .field("lane_math", &self.lane_math)
+            .field("kernel", &self.kernel)
             .finish_non_exhaustive()
     }
 }
@@ -264,8 +268,8 @@ pub fn run_sweep(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepOutcome> 
     let progress = opts.progress;
     progress.start((samples.len() * controllers.len()) as u64, spec.name());
     let cache = ScanCache::default();
-    let width = opts.lanes.get();
-    let kernel = LaneKernel::for_math(opts.lane_math);
+    let kernel = opts.kernel.unwrap_or_else(LaneKernel::detect);
+    let width = opts.lanes.batch(kernel);
     let rows: Result<Vec<Vec<RunRow>>> = pool.install(|| {
         samples
             .par_chunks(width)
@@ -313,11 +317,6 @@ pub fn run_sweep(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepOutcome> 
     });
     progress.finish();
     let rows = rows?.into_iter().flatten().collect();
-    let mut meta = spec.meta();
-    let vector = opts.lanes == LaneWidth::Four && kernel.math() == LaneMath::Vector;
-    meta.lanes = vector.then_some(LaneRecord {
-        math: LaneMath::Vector,
-        kernel,
-    });
+    let meta = spec.meta();
     Ok(outcome_from_rows(meta, shard, rows))
 }
