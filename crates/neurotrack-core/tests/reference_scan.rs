@@ -148,3 +148,38 @@ fn a_reversal_between_grid_points_is_a_zero_speed() {
     assert!(close(vmin, 0.1, 1e-12) && tmin == 3.0, "({vmin}, {tmin})");
     assert_eq!(vmax, 3.1);
 }
+
+#[test]
+fn the_turn_rate_is_not_taken_where_a_stop_is_reported() {
+    // Unit speed with heading theta = 2.5 t^2, so omega_d = 5 t. Between t = 0 and 1 the
+    // velocity turns by 2.5 rad (more than a right angle): a reversal, so v_d is taken as 0
+    // there, and omega_d = (x' y'' - y' x'') / v_d^2 (Sec. IV) is not defined at that point.
+    // Only t = 0 (omega_d = 0) counts.
+    let path = Turning;
+    let (vmin, tmin, vmax, wmax) = scan_velocities(&path, 1.0, 1.0);
+    assert_eq!((vmin, tmin), (0.0, 0.0));
+    assert!(close(vmax, 1.0, 1e-12), "{vmax}");
+    assert_eq!(wmax, 0.0, "omega_d at the reported stop is not counted");
+    // Where the turn is slower than a right angle per step, every point counts: max 5 t on
+    // the grid t = 0, 0.25, ..., 1 is 5.
+    let (vmin, _, _, wmax) = scan_velocities(&path, 1.0, 0.25);
+    assert!(
+        close(vmin, 1.0, 1e-12) && close(wmax, 5.0, 1e-12),
+        "({vmin}, {wmax})"
+    );
+}
+
+/// Unit speed along the heading `theta = 2.5 t^2`.
+struct Turning;
+
+impl Path for Turning {
+    fn eval(&self, t: f64) -> CurvePoint {
+        let (th, dth) = (2.5 * t * t, 5.0 * t);
+        let u = Vector2::new(th.cos(), th.sin());
+        CurvePoint {
+            p: Vector2::zeros(),
+            dp: u,
+            ddp: Vector2::new(-u[1], u[0]) * dth,
+        }
+    }
+}
