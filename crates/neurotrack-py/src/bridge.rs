@@ -24,6 +24,27 @@ use neurotrack_core::reference::{sample, Path as _, RefSample};
 use neurotrack_core::{ControlLoop, LoopConfig, LoopError};
 use neurotrack_core::{Input, Pose};
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// The longest dotted path `Scenario.set` accepts, bytes (the longest field path of a scenario
+/// is about 40).
+pub const MAX_PATH_BYTES: usize = 256;
+/// The most components of a dotted path (`disturbance.d1.sines.0.amp` has 5).
+pub const MAX_PATH_COMPONENTS: usize = 16;
+/// The deepest nesting of lists and dicts in a value given to `Scenario.set` or `update` (a
+/// scenario's own values nest at most 3 deep; a list that contains itself is infinitely deep).
+pub const MAX_VALUE_DEPTH: usize = 32;
+/// The largest value (or set of edits) given to `Scenario.set` or `update`, in units of one
+/// per scalar, list, dict and character of a string or key: a scenario file is at most
+/// [`neurotrack::limits::MAX_CONFIG_BYTES`] bytes, and no value larger than the file could hold
+/// is accepted either.
+pub const MAX_VALUE_UNITS: usize = neurotrack::limits::MAX_CONFIG_BYTES as usize;
+/// The most RK4 sub-steps one `ControlLoop.update` may take, `ceil(max_dt / max_substep)` (the
+/// default configuration takes 5): an update holds the GIL, so its work is bounded.
+pub const MAX_SUBSTEPS_PER_UPDATE: f64 = 10_000.0;
+/// Worker threads of a sweep per available core: `jobs` above this multiple of the available
+/// parallelism (or above the number of runs) is lowered to it, with a warning.
+pub const JOBS_PER_CORE: usize = 4;
 
 /// The names of the embedded presets.
 pub fn preset_names() -> Vec<&'static str> {
@@ -53,13 +74,49 @@ pub fn preset(name: &str) -> Result<Scenario, Error> {
     Scenario::preset(name)
 }
 
-/// A scenario from TOML text (`base` resolved), as `--config` reads it.
+/// TOML text given as a string, refused above the CLI's cap on a configuration file
+/// ([`neurotrack::limits::MAX_CONFIG_BYTES`]) before it is parsed; `what` names it.
+pub fn check_text_size(text: &str, what: &str) -> Result<(), Error> {
+    let cap = neurotrack::limits::MAX_CONFIG_BYTES;
+    if text.len() as u64 > cap {
+        return Err(Error::config(
+            "text",
+            format!(
+                "the TOML text has {} bytes, more than the {cap} bytes allowed for {what} (the cap on a file given to --config)",
+                text.len()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// A scenario from TOML text (`base` resolved), as `--config` reads it, with the same size cap.
 pub fn from_toml(text: &str) -> Result<Scenario, Error> {
+    check_text_size(text, "a scenario file")?;
     Scenario::from_toml_str(text, "scenario")
 }
 
-/// A scenario file, as `--config` reads it.
+/// Refuse `path` unless it is a regular file (after symbolic links): opening a FIFO for reading
+/// blocks until a writer appears, and a device may never end.
+pub fn regular_file(path: &Path) -> Result<(), Error> {
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    if meta.is_file() {
+        return Ok(());
+    }
+    let kind = if meta.is_dir() {
+        "a directory"
+    } else {
+        "not a regular file (a FIFO, socket or device)"
+    };
+    Err(Error::io(
+        path,
+        format!("{kind}: only regular files are read"),
+    ))
+}
+
+/// A scenario file, as `--config` reads it; only a regular file is read.
 pub fn from_file(path: &Path) -> Result<Scenario, Error> {
+    regular_file(path)?;
     Scenario::from_file(path)
 }
 
@@ -97,10 +154,47 @@ fn validate(
     neurotrack::controllers::build(kind, scn, checked, Validate).map(|((), w)| w)
 }
 
+/// Refuse a dotted path longer than [`MAX_PATH_BYTES`] or with more than
+/// [`MAX_PATH_COMPONENTS`] components, in O(1) of its contents beyond the caps.
+pub fn check_path(path: &str) -> Result<(), Error> {
+    let shown = || {
+        let mut end = path.len().min(60);
+        while !path.is_char_boundary(end) {
+            end -= 1;
+        }
+        if end < path.len() {
+            format!("{}...", &path[..end])
+        } else {
+            path.to_string()
+        }
+    };
+    if path.len() > MAX_PATH_BYTES {
+        return Err(Error::config(
+            shown(),
+            format!(
+                "the path has {} bytes, more than the {MAX_PATH_BYTES} allowed",
+                path.len()
+            ),
+        ));
+    }
+    let parts = path.split('.').count();
+    if parts > MAX_PATH_COMPONENTS {
+        return Err(Error::config(
+            shown(),
+            format!("the path has {parts} components, more than the {MAX_PATH_COMPONENTS} allowed"),
+        ));
+    }
+    Ok(())
+}
+
 /// LIBRARY GAP 1: set fields by dotted path (numeric components index arrays), then parse and
 /// validate the result exactly as a scenario file is (unknown keys, types, finiteness, then
-/// [`check`]). On error `scn` is unchanged.
+/// [`check`]). Paths are bounded by [`check_path`], and the values must be bounded by the caller
+/// (at most [`MAX_VALUE_DEPTH`] deep, [`MAX_VALUE_UNITS`] in all). On error `scn` is unchanged.
 pub fn set_paths(scn: &mut Scenario, edits: Vec<(String, toml::Value)>) -> Result<(), Error> {
+    for (path, _) in &edits {
+        check_path(path)?;
+    }
     let mut table: toml::Table =
         toml::from_str(&scn.to_toml()).map_err(|e| Error::parse("scenario", e))?;
     for (path, value) in edits {
@@ -171,7 +265,22 @@ pub fn run(
     };
     let mut cols = Columns::default();
     let result = if req.keep_series {
-        neurotrack::run_into(&scn, kind, progress, &mut cols)?
+        let failed = AtomicBool::new(false);
+        let mut sink = Fallible {
+            cols: &mut cols,
+            failed: &failed,
+            rows: 0,
+        };
+        let stop = StopOnFailure {
+            inner: progress,
+            failed: &failed,
+        };
+        let out = neurotrack::run_into(&scn, kind, &stop, &mut sink);
+        let rows = sink.rows;
+        if failed.load(Ordering::Relaxed) {
+            return Err(series_too_large(rows));
+        }
+        out?
     } else {
         let opts = RunOptions {
             keep_series: false,
@@ -245,6 +354,72 @@ impl SeriesSink for Columns {
     }
 }
 
+/// The series of `rows` rows cannot be allocated: the error, with the memory it needed.
+fn series_too_large(rows: usize) -> Error {
+    let bytes = (rows as f64) * (N_COLUMNS * std::mem::size_of::<f64>()) as f64;
+    Error::config(
+        "duration",
+        format!(
+            "the series of {rows} rows ({N_COLUMNS} columns, about {:.2} GB) cannot be allocated; shorten the duration, raise dt, or pass series=False",
+            bytes / 1e9
+        ),
+    )
+}
+
+/// [`Columns`] reserved without aborting: if the reservation fails, `failed` is set (the run
+/// then stops at its next poll of [`StopOnFailure`]) and no row is stored.
+struct Fallible<'a> {
+    cols: &'a mut Columns,
+    failed: &'a AtomicBool,
+    /// The rows asked for.
+    rows: usize,
+}
+
+impl SeriesSink for Fallible<'_> {
+    fn reserve(&mut self, rows: usize) {
+        self.rows = rows;
+        let ok = rows
+            .checked_mul(N_COLUMNS * std::mem::size_of::<f64>())
+            .is_some_and(|b| b <= isize::MAX as usize)
+            && self
+                .cols
+                .0
+                .iter_mut()
+                .all(|c| c.try_reserve_exact(rows).is_ok());
+        if !ok {
+            // Give back what was reserved before the failure.
+            *self.cols = Columns::default();
+            self.failed.store(true, Ordering::Relaxed);
+        }
+    }
+    fn push(&mut self, row: &Row) {
+        if !self.failed.load(Ordering::Relaxed) {
+            self.cols.push(row);
+        }
+    }
+}
+
+/// `inner`, cancelled also once the series could not be reserved.
+struct StopOnFailure<'a> {
+    inner: &'a dyn Progress,
+    failed: &'a AtomicBool,
+}
+
+impl Progress for StopOnFailure<'_> {
+    fn start(&self, total: u64, label: &str) {
+        self.inner.start(total, label)
+    }
+    fn inc(&self, n: u64) {
+        self.inner.inc(n)
+    }
+    fn finish(&self) {
+        self.inner.finish()
+    }
+    fn cancelled(&self) -> bool {
+        self.failed.load(Ordering::Relaxed) || self.inner.cancelled()
+    }
+}
+
 /// `neurotrack design --json`: the JSON text, and the failure (as the library's error) if a
 /// stage is infeasible or failed.
 pub fn design(scn: &Scenario) -> Result<(String, Option<Error>), Error> {
@@ -255,12 +430,41 @@ pub fn design(scn: &Scenario) -> Result<(String, Option<Error>), Error> {
 
 /// A sweep spec from TOML text; a relative `scenario` path is resolved against `base_dir`.
 pub fn sweep_from_toml(text: &str, base_dir: &Path) -> Result<SweepSpec, Error> {
+    check_text_size(text, "a sweep file")?;
     SweepSpec::from_toml_str(text, base_dir)
 }
 
-/// A sweep file.
-pub fn sweep_from_file(path: &Path) -> Result<SweepSpec, Error> {
-    SweepSpec::from_file(path)
+/// A sweep file and its text; only a regular file is read, at most
+/// [`neurotrack::limits::MAX_CONFIG_BYTES`] bytes.
+pub fn sweep_from_file(path: &Path) -> Result<(SweepSpec, String), Error> {
+    regular_file(path)?;
+    let spec = SweepSpec::from_file(path)?;
+    let text = neurotrack::limits::read_input_text(
+        path,
+        neurotrack::limits::MAX_CONFIG_BYTES,
+        "a sweep file",
+    )?;
+    Ok((spec, text))
+}
+
+/// The most worker threads a sweep of `runs` runs uses: the number of runs (at least 1) and
+/// [`JOBS_PER_CORE`] times the available parallelism.
+pub fn jobs_cap(runs: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    runs.max(1).min(JOBS_PER_CORE.saturating_mul(cores))
+}
+
+/// The runs of shard `(i, n)` of `spec` (all of them without a shard); 0 for an invalid shard
+/// (which the sweep refuses).
+pub fn shard_runs(spec: &SweepSpec, shard: Option<(usize, usize)>) -> usize {
+    let (i, n) = shard.unwrap_or((0, 1));
+    let samples = spec.n_samples();
+    let in_shard = if n == 0 || i >= samples {
+        0
+    } else {
+        (samples - i).div_ceil(n)
+    };
+    in_shard.saturating_mul(spec.controllers().len())
 }
 
 /// `--shard i/N` parsed as the CLI does.
@@ -302,16 +506,39 @@ pub fn sweep_metrics() -> &'static [&'static str] {
     &neurotrack::sweep::METRICS
 }
 
-/// `neurotrack paper`: the library's design + reproduction under its output-folder rules.
-pub fn paper(out: &Path, duration: Option<f64>, force: bool) -> Result<PaperOutcome, Error> {
-    neurotrack::design::paper_with_design(
-        out,
-        &PaperOptions {
-            duration,
-            force,
-            cancel: None,
-        },
-    )
+/// `neurotrack paper`: the library's design + reproduction under its output-folder rules. The
+/// work runs on a thread of its own while the calling thread polls `progress` every 10 ms; when
+/// `progress` asks to stop, the library's cancel token is set (the runs stop within 4096 steps,
+/// the output set is not committed) and this fails with [`Error::Cancelled`].
+pub fn paper(
+    out: &Path,
+    duration: Option<f64>,
+    force: bool,
+    progress: &dyn Progress,
+) -> Result<PaperOutcome, Error> {
+    let token = neurotrack::output::CancelToken::new();
+    let opts = PaperOptions {
+        duration,
+        force,
+        cancel: Some(token.clone()),
+    };
+    std::thread::scope(|s| {
+        let worker = s.spawn(|| neurotrack::design::paper_with_design(out, &opts));
+        while !worker.is_finished() {
+            if progress.cancelled() {
+                token.cancel();
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        let out = worker
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        match out {
+            Err(_) if token.is_cancelled() => Err(Error::Cancelled),
+            other => other,
+        }
+    })
 }
 
 /// A control loop over any controller.
@@ -361,6 +588,7 @@ pub fn control_loop(
         Some(name) => controller_kind(name)?,
         None => scn.controller,
     };
+    check_loop_config(dt, &cfg)?;
     let checked = scn.check()?;
     let at_dt = Scenario { dt, ..scn.clone() };
     let warnings = validate(kind, &at_dt, &checked)?
@@ -398,6 +626,46 @@ pub fn control_loop(
         ControllerKind::ApproxLin => AnyLoop::ApproxLin(make(c.approx_lin, cfg, bad)?),
     };
     Ok((lp, kind, warnings))
+}
+
+/// The rules of a control loop's configuration, before it is built: `dt`, `max_dt` and
+/// `max_substep` finite and > 0, at most [`MAX_SUBSTEPS_PER_UPDATE`] sub-steps per update, and
+/// a saturation of two finite limits > 0.
+pub fn check_loop_config(dt: f64, cfg: &LoopConfig) -> Result<(), Error> {
+    let positive = |field: &str, x: f64| {
+        if x.is_finite() && x > 0.0 {
+            Ok(())
+        } else {
+            Err(Error::config(
+                field,
+                format!("must be finite and > 0 (it is {x})"),
+            ))
+        }
+    };
+    positive("dt", dt)?;
+    positive("max_dt", cfg.max_dt)?;
+    positive("max_substep", cfg.max_substep)?;
+    let substeps = (cfg.max_dt / cfg.max_substep).ceil();
+    if !(substeps <= MAX_SUBSTEPS_PER_UPDATE) {
+        return Err(Error::config(
+            "max_substep",
+            format!(
+                "max_dt / max_substep = {:e} / {:e} = {substeps:e} sub-steps per update, more than the {MAX_SUBSTEPS_PER_UPDATE} allowed: raise max_substep or lower max_dt",
+                cfg.max_dt, cfg.max_substep
+            ),
+        ));
+    }
+    if let Some((v_max, omega_max)) = cfg.saturation {
+        for (name, x) in [("v_max", v_max), ("omega_max", omega_max)] {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(Error::config(
+                    "saturation",
+                    format!("{name} must be finite and > 0 (it is {x}); saturation is (v_max, omega_max)"),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 impl AnyLoop {

@@ -180,33 +180,116 @@ fn restore_wakeup_fd(signal: &Bound<'_, PyModule>, old: i64, write: UnixStream) 
     }
 }
 
-/// A Python value as a TOML value (bool, int, float, str, list/tuple, dict).
-fn to_toml(v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+/// A Python value as a TOML value (bool, int, float, str, list/tuple, dict), for the dotted
+/// path `field`. Bounded: at most [`bridge::MAX_VALUE_DEPTH`] lists/dicts deep (so a value that
+/// contains itself is refused, not followed) and [`bridge::MAX_VALUE_UNITS`] units in all,
+/// counted in `budget` (shared by the edits of one `update`) before anything is copied.
+/// A bound exceeded, or an int outside the 64-bit range, is a ConfigError naming `field`.
+fn to_toml(v: &Bound<'_, PyAny>, field: &str, budget: &mut usize) -> PyResult<toml::Value> {
+    let mut at = String::new();
+    to_toml_at(v, field, &mut at, 0, budget)
+}
+
+/// [`to_toml`] of the item at `at` (e.g. `[2].amp`) inside the value of `field`, `depth` lists
+/// and dicts down.
+fn to_toml_at(
+    v: &Bound<'_, PyAny>,
+    field: &str,
+    at: &mut String,
+    depth: usize,
+    budget: &mut usize,
+) -> PyResult<toml::Value> {
+    let py = v.py();
+    let refuse = |at: &str, rule: String| -> PyErr {
+        let place = if at.is_empty() {
+            String::new()
+        } else {
+            format!("the item {at} of the value: ")
+        };
+        lib_err(py, Error::config(field, format!("{place}{rule}")))
+    };
+    let spend = |budget: &mut usize, units: usize, at: &str| -> PyResult<()> {
+        match budget.checked_sub(units) {
+            Some(left) => {
+                *budget = left;
+                Ok(())
+            }
+            None => Err(refuse(
+                at,
+                format!(
+                    "the value is larger than a scenario file may be: more than {} units (one per number, list, dict and character)",
+                    bridge::MAX_VALUE_UNITS
+                ),
+            )),
+        }
+    };
+    spend(budget, 1, at)?;
     if v.is_instance_of::<PyBool>() {
         return Ok(toml::Value::Boolean(v.extract()?));
     }
     if v.is_instance_of::<PyInt>() {
-        return Ok(toml::Value::Integer(v.extract()?));
+        return match v.extract::<i64>() {
+            Ok(i) => Ok(toml::Value::Integer(i)),
+            Err(_) => Err(refuse(
+                at,
+                format!(
+                    "{} is outside the range of a 64-bit integer ({} to {}); give a float for a larger magnitude",
+                    int_text(v),
+                    i64::MIN,
+                    i64::MAX
+                ),
+            )),
+        };
     }
     if v.is_instance_of::<PyFloat>() {
         return Ok(toml::Value::Float(v.extract()?));
     }
     if v.is_instance_of::<PyString>() {
+        // Counted by its characters before it is copied.
+        spend(budget, v.len()?, at)?;
         return Ok(toml::Value::String(v.extract()?));
     }
-    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
-        let items: Vec<Bound<'_, PyAny>> = v.extract()?;
-        return items
-            .iter()
-            .map(to_toml)
-            .collect::<PyResult<_>>()
-            .map(toml::Value::Array);
+    let container = v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>();
+    if container || v.is_instance_of::<PyDict>() {
+        if depth >= bridge::MAX_VALUE_DEPTH {
+            return Err(refuse(
+                at,
+                format!(
+                    "the value nests lists and dicts more than {} deep (a list or dict that contains itself never ends)",
+                    bridge::MAX_VALUE_DEPTH
+                ),
+            ));
+        }
+        // Refused by its length before any item is read.
+        spend(budget, v.len()?, at)?;
     }
-    if v.is_instance_of::<PyDict>() {
-        let d: std::collections::BTreeMap<String, Bound<'_, PyAny>> = v.extract()?;
+    if container {
+        let mut items = Vec::with_capacity(v.len()?);
+        for (i, x) in v.try_iter()?.enumerate() {
+            let len = at.len();
+            at.push_str(&format!("[{i}]"));
+            items.push(to_toml_at(&x?, field, at, depth + 1, budget)?);
+            at.truncate(len);
+        }
+        return Ok(toml::Value::Array(items));
+    }
+    if let Ok(d) = v.cast::<PyDict>() {
         let mut t = toml::Table::new();
-        for (k, x) in d {
-            t.insert(k, to_toml(&x)?);
+        // A copy of the items: a value's `__float__` may change the dict while it is read.
+        for item in d.items().iter() {
+            let (k, x): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
+            let k: String = k.extract().map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "{field}: the keys of a dict in a scenario value must be str"
+                ))
+            })?;
+            spend(budget, k.len(), at)?;
+            let len = at.len();
+            at.push('.');
+            at.push_str(&k);
+            let value = to_toml_at(&x, field, at, depth + 1, budget)?;
+            at.truncate(len);
+            t.insert(k, value);
         }
         return Ok(toml::Value::Table(t));
     }
@@ -218,6 +301,28 @@ fn to_toml(v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
         "a scenario value must be a bool, int, float, str, list or dict, not {}",
         v.get_type().name()?
     )))
+}
+
+/// An int for a message: its decimal digits, shortened to 40 characters (Python refuses to
+/// print ints of more than 4300 digits: then its size in bits).
+fn int_text(v: &Bound<'_, PyAny>) -> String {
+    match v.str() {
+        Ok(s) => {
+            let s = s.to_string_lossy().into_owned();
+            if s.len() > 40 {
+                format!("{}... ({} digits)", &s[..20], s.len())
+            } else {
+                s
+            }
+        }
+        Err(_) => {
+            let bits = v
+                .call_method0("bit_length")
+                .and_then(|b| b.extract::<u64>())
+                .unwrap_or(0);
+            format!("an int of {bits} bits")
+        }
+    }
 }
 
 /// A complete scenario: reference, disturbances, initial pose, horizon and controllers.
@@ -241,18 +346,20 @@ impl PyScenario {
     }
 
     /// A scenario from TOML text, read as `--config` reads a file (`base = "preset"` resolved,
-    /// unknown keys and wrong types rejected: ParseError).
+    /// unknown keys and wrong types rejected: ParseError; more than the 1 MiB of a file:
+    /// ConfigError).
     #[staticmethod]
     fn from_toml(py: Python<'_>, text: &str) -> PyResult<Self> {
-        bridge::from_toml(text)
+        py.detach(|| bridge::from_toml(text))
             .map(|inner| Self { inner })
             .map_err(|e| lib_err(py, e))
     }
 
-    /// A scenario file, as `--config` reads it (OutputError if it cannot be read).
+    /// A scenario file, as `--config` reads it (OutputError if it cannot be read or is not a
+    /// regular file). Read without the GIL.
     #[staticmethod]
     fn from_file(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        bridge::from_file(&path)
+        py.detach(|| bridge::from_file(&path))
             .map(|inner| Self { inner })
             .map_err(|e| lib_err(py, e))
     }
@@ -266,7 +373,9 @@ impl PyScenario {
     /// index arrays: `"disturbance.d1.sines.0.amp"`), then validate the whole scenario as the CLI
     /// does. On error (ConfigError with `.field` and `.rule`) the scenario is unchanged.
     fn set(&mut self, py: Python<'_>, path: String, value: &Bound<'_, PyAny>) -> PyResult<()> {
-        let v = to_toml(value)?;
+        bridge::check_path(&path).map_err(|e| lib_err(py, e))?;
+        let mut budget = bridge::MAX_VALUE_UNITS;
+        let v = to_toml(value, &path, &mut budget)?;
         bridge::set_paths(&mut self.inner, vec![(path, v)]).map_err(|e| lib_err(py, e))
     }
 
@@ -281,10 +390,27 @@ impl PyScenario {
         } else {
             edits.extract()?
         };
-        let edits = edits
-            .into_iter()
-            .map(|(p, v)| to_toml(&v).map(|v| (p, v)))
-            .collect::<PyResult<Vec<_>>>()?;
+        if edits.len() > bridge::MAX_VALUE_UNITS {
+            return Err(lib_err(
+                py,
+                Error::config(
+                    "edits",
+                    format!(
+                        "{} edits are more than the {} a scenario file may hold",
+                        edits.len(),
+                        bridge::MAX_VALUE_UNITS
+                    ),
+                ),
+            ));
+        }
+        let mut budget = bridge::MAX_VALUE_UNITS;
+        let mut converted = Vec::with_capacity(edits.len());
+        for (p, v) in edits {
+            bridge::check_path(&p).map_err(|e| lib_err(py, e))?;
+            let v = to_toml(&v, &p, &mut budget)?;
+            converted.push((p, v));
+        }
+        let edits = converted;
         bridge::set_paths(&mut self.inner, edits).map_err(|e| lib_err(py, e))
     }
 
@@ -432,7 +558,8 @@ fn design(py: Python<'_>, scenario: PyRef<'_, PyScenario>) -> PyResult<(String, 
 }
 
 /// A grid or Monte-Carlo sweep, as `neurotrack sweep --config` reads it; run it with
-/// `neurotrack.sweep(spec)`. Pickles as its TOML text and folder.
+/// `neurotrack.sweep(spec)`. Pickles as its TOML text and folder, the folder made absolute when
+/// the spec is built (so an unpickled spec reads the same scenario file in any directory).
 #[pyclass(name = "SweepSpec", module = "neurotrack._native")]
 struct PySweepSpec {
     inner: neurotrack::sweep::SweepSpec,
@@ -445,8 +572,10 @@ impl PySweepSpec {
     #[staticmethod]
     #[pyo3(signature = (text, base_dir=None))]
     fn from_toml(py: Python<'_>, text: String, base_dir: Option<PathBuf>) -> PyResult<Self> {
-        let base_dir = base_dir.unwrap_or_else(|| PathBuf::from("."));
-        let inner = bridge::sweep_from_toml(&text, &base_dir).map_err(|e| lib_err(py, e))?;
+        let base_dir = absolute_dir(py, base_dir.unwrap_or_default())?;
+        let inner = py
+            .detach(|| bridge::sweep_from_toml(&text, &base_dir))
+            .map_err(|e| lib_err(py, e))?;
         Ok(Self {
             inner,
             text,
@@ -456,9 +585,10 @@ impl PySweepSpec {
 
     #[staticmethod]
     fn from_file(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let inner = bridge::sweep_from_file(&path).map_err(|e| lib_err(py, e))?;
-        let text = std::fs::read_to_string(&path).map_err(|e| lib_err(py, Error::io(&path, e)))?;
-        let base_dir = path.parent().map(PathBuf::from).unwrap_or_default();
+        let (inner, text) = py
+            .detach(|| bridge::sweep_from_file(&path))
+            .map_err(|e| lib_err(py, e))?;
+        let base_dir = absolute_dir(py, path.parent().map(PathBuf::from).unwrap_or_default())?;
         Ok(Self {
             inner,
             text,
@@ -515,6 +645,17 @@ impl PySweepSpec {
     }
 }
 
+/// `dir` made absolute against the current directory (the empty path is the current directory);
+/// not resolved further (symbolic links are kept).
+fn absolute_dir(py: Python<'_>, dir: PathBuf) -> PyResult<PathBuf> {
+    let dir = if dir.as_os_str().is_empty() {
+        PathBuf::from(".")
+    } else {
+        dir
+    };
+    std::path::absolute(&dir).map_err(|e| lib_err(py, Error::io(&dir, e)))
+}
+
 /// The columns of a sweep's runs and its summaries.
 #[pyfunction]
 #[pyo3(signature = (spec, jobs=None, shard=None, lanes=4, lane_math="exact"))]
@@ -537,6 +678,21 @@ fn sweep<'py>(
         ),
     };
     let spec_ref = &spec.inner;
+    // The same cap as the CLI's --jobs: the runs of the shard, and JOBS_PER_CORE x the cores.
+    let cap = bridge::jobs_cap(bridge::shard_runs(spec_ref, shard));
+    let jobs = match jobs {
+        Some(n) if n > cap => {
+            let msg = format!(
+                "jobs = {n} lowered to {cap} (at most one thread per run and {} per available core)",
+                bridge::JOBS_PER_CORE
+            );
+            let category = py.get_type::<pyo3::exceptions::PyRuntimeWarning>();
+            let msg = std::ffi::CString::new(msg).unwrap_or_default();
+            PyErr::warn(py, &category, &msg, 2)?;
+            Some(cap)
+        }
+        other => other,
+    };
     let outcome = detach_cancellable(py, |progress| {
         bridge::sweep(spec_ref, jobs, shard, lanes, lane_math, progress)
     })?;
@@ -593,9 +749,9 @@ fn paper(
     force: bool,
     duration: Option<f64>,
 ) -> PyResult<PaperRuns> {
-    let outcome = py
-        .detach(|| bridge::paper(&out_dir, duration, force))
-        .map_err(|e| lib_err(py, e))?;
+    let outcome = detach_cancellable(py, |progress| {
+        bridge::paper(&out_dir, duration, force, progress)
+    })?;
     let runs = outcome
         .runs
         .iter()
@@ -613,7 +769,9 @@ fn paper(
 /// over [t_prev, t] holding the previous command, then samples it on the new measurement; a
 /// refused update raises LoopError and leaves the state unchanged. Any controller of
 /// `controllers()`; its parameters are validated as `run` validates them (ConfigError with the
-/// CLI's field and rule), the rules on the period (FOSM's) at the loop's dt.
+/// CLI's field and rule), the rules on the period (FOSM's) at the loop's dt. The configuration
+/// is checked at construction ([`bridge::check_loop_config`]): an update holds the GIL, so its
+/// sub-steps are bounded, and a bad saturation never reaches the core.
 #[pyclass(name = "ControlLoop", module = "neurotrack._native")]
 struct PyControlLoop {
     inner: AnyLoop,

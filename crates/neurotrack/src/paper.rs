@@ -24,9 +24,19 @@ pub struct PaperOptions {
     pub duration: Option<f64>,
     /// Write into a folder that holds files not written by neurotrack (they are kept).
     pub force: bool,
-    /// Stops the write of the output set (e.g. from a SIGINT handler); its temporaries are
-    /// removed and the folder keeps its previous set.
+    /// Stops the runs (within 4096 steps) and the write of the output set (e.g. from a SIGINT
+    /// handler); its temporaries are removed and the folder keeps its previous set.
     pub cancel: Option<crate::output::CancelToken>,
+}
+
+/// Cancels the checks and the runs once the options' token is cancelled (a run stops within
+/// 4096 steps).
+struct TokenProgress<'a>(Option<&'a crate::output::CancelToken>);
+
+impl crate::progress::Progress for TokenProgress<'_> {
+    fn cancelled(&self) -> bool {
+        self.0.is_some_and(|c| c.is_cancelled())
+    }
 }
 
 /// One labelled run of the reproduction.
@@ -187,8 +197,13 @@ pub fn reproduce(
             });
         }
     }
+    let stop = TokenProgress(opts.cancel.as_ref());
     let mut checked = Vec::with_capacity(jobs.len());
     for j in &jobs {
+        // A check scans the reference over the horizon (0.4 s for 1000 s): cancellable between.
+        if crate::progress::Progress::cancelled(&stop) {
+            return Err(crate::Error::Cancelled);
+        }
         crate::runner::check_steps(&j.scn)?;
         checked.push(j.scn.check()?);
     }
@@ -203,7 +218,7 @@ pub fn reproduce(
         .map(|(j, c)| {
             let run_opts = RunOptions {
                 keep_series: j.keep_series,
-                ..RunOptions::default()
+                progress: &stop,
             };
             run_checked(&j.scn, c, j.controller, run_opts)
         })

@@ -206,7 +206,8 @@ def run(
         series (NumPy float64 arrays built in Rust: no Python runs per simulation step).
 
     Raises:
-        ConfigError: a rule is broken (the same field, rule and message as the CLI).
+        ConfigError: a rule is broken (the same field, rule and message as the CLI), or the
+            series (21 float64 columns per step) cannot be allocated (field ``duration``).
         DesignInfeasible: ``design="auto"`` and the LMIs are infeasible.
         OutputError: a design file cannot be read.
         KeyboardInterrupt: Ctrl-C during the run on the main thread (seen within 4096 steps,
@@ -297,7 +298,8 @@ def sweep(
 
     Args:
         spec: the sweep (:meth:`SweepSpec.from_file` / :meth:`SweepSpec.from_toml`).
-        jobs: worker threads (default: all cores).
+        jobs: worker threads (default: all cores). At most the number of runs of the shard and
+            4 per available core: a larger value is lowered to that, with a RuntimeWarning.
         shard: only shard ``i`` of ``N`` (0-based): ``"i/N"`` or ``(i, N)``.
         lanes: runs stepped at once per thread, ``4`` (SIMD lanes, the default) or ``1``, as
             ``--lanes``; the results are the same bit for bit.
@@ -324,6 +326,10 @@ def paper(
     Writes report.html, metrics.json, metrics.md and Figures 2-7 under the CLI's output-folder
     rules (a folder holding files neurotrack did not write is refused unless ``force``).
     Returns ``{"runs": {label: metrics dict}, "findings": [str]}``.
+
+    The GIL is released. Ctrl-C on the main thread raises KeyboardInterrupt once the runs have
+    stopped (within 4096 steps; the LMI design that comes first, about a second, is not
+    interrupted); nothing is written then and the folder keeps its previous set.
     """
     runs, findings = _native.paper(os.fspath(out_dir), force, duration)
     return {

@@ -43,19 +43,26 @@ class Scenario:
         """An embedded preset (see :func:`presets`). Raises ConfigError for an unknown name."""
     @staticmethod
     def from_toml(text: str) -> "Scenario":
-        """A scenario from TOML text (``base = "preset"`` resolved). Raises ConfigError/ParseError."""
+        """A scenario from TOML text (``base = "preset"`` resolved). Raises ConfigError/ParseError;
+        ConfigError for a text of more than 1 MiB (the CLI's cap on a file), before parsing."""
     @staticmethod
     def from_file(path: _Path) -> "Scenario":
-        """A scenario file, as ``--config`` reads it. Raises OutputError if it cannot be read."""
+        """A scenario file, as ``--config`` reads it (at most 1 MiB, only a regular file: not a
+        FIFO or a device). Raises OutputError if it cannot be read."""
     def to_toml(self) -> str:
         """The complete scenario as TOML text (as ``neurotrack presets --show`` prints it)."""
     def set(self, path: str, value: _Value) -> None:
         """Set one field by its dotted path (``"disturbance.d2.offset"``, ``"reference.sines.0.amp"``),
         then validate the whole scenario as the CLI does (same rules and messages). Raises
-        ConfigError (with ``.field`` and ``.rule``) and leaves the scenario unchanged on error."""
+        ConfigError (with ``.field`` and ``.rule``) and leaves the scenario unchanged on error.
+
+        Bounded: the path at most 256 bytes and 16 components; the value at most 32 lists/dicts
+        deep (a list that contains itself is refused) and no larger than a 1 MiB scenario file
+        (one unit per number, list, dict and character); ints within 64 bits. Beyond a bound:
+        ConfigError naming the field."""
     def update(self, edits: Union[Mapping[str, _Value], Sequence[Tuple[str, _Value]]]) -> None:
         """Set several dotted paths at once, validated once at the end (for fields that are only
-        valid together)."""
+        valid together). The bounds of :meth:`set`, the size one budget for all the values."""
     def check(self) -> None:
         """Validate as ``neurotrack run`` does before simulating; raises ConfigError."""
     def copy(self) -> "Scenario":
@@ -127,11 +134,13 @@ class SweepSpec:
 
     @staticmethod
     def from_toml(text: str, base_dir: Optional[_Path] = None) -> "SweepSpec":
-        """A sweep from TOML text; a relative ``scenario`` path is resolved against ``base_dir``
-        (default: the current folder)."""
+        """A sweep from TOML text (at most 1 MiB); a relative ``scenario`` path is resolved
+        against ``base_dir`` (default: the current folder), made absolute now: a pickled spec
+        reads the same scenario file wherever it is unpickled."""
     @staticmethod
     def from_file(path: _Path) -> "SweepSpec":
-        """A sweep file (``scenario`` paths relative to its folder)."""
+        """A sweep file (``scenario`` paths relative to its folder, kept as an absolute path;
+        only a regular file of at most 1 MiB is read)."""
     @property
     def name(self) -> str: ...
     @property
@@ -165,10 +174,12 @@ def sweep(
     lane_math: str = "exact",
 ) -> SweepResult:
     """Run a sweep in parallel (GIL released, Ctrl-C between chunks); ``lanes`` 4 or 1;
-    ``lane_math`` ``"exact"`` or ``"vector"``."""
+    ``lane_math`` ``"exact"`` or ``"vector"``. ``jobs`` above the runs of the shard or 4 per
+    available core is lowered to that, with a RuntimeWarning."""
 
 def paper(out_dir: _Path, force: bool = False, duration: Optional[float] = None) -> Dict[str, Any]:
-    """Reproduce the paper into ``out_dir`` (the CLI's output-folder rules)."""
+    """Reproduce the paper into ``out_dir`` (the CLI's output-folder rules; GIL released,
+    Ctrl-C raises KeyboardInterrupt once the runs stop, and nothing is written)."""
 
 class ControlLoop:
     """A controller built from a scenario, stepped by a robot program.
@@ -178,6 +189,9 @@ class ControlLoop:
     to ``max_dt`` accepted; a refused update raises LoopError and leaves the state unchanged.
     Any controller of ``controllers()``; its parameters are validated as ``run`` validates them
     (ConfigError with the CLI's field and rule), the rules on the period at the loop's ``dt``.
+    At construction, ConfigError unless ``dt``, ``max_dt`` and ``max_substep`` are finite and
+    > 0, ``ceil(max_dt / max_substep)`` (the sub-steps of one update, which holds the GIL) is at
+    most 10000, and both limits of ``saturation = (v_max, omega_max)`` are finite and > 0.
     """
 
     def __init__(
