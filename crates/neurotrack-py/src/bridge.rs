@@ -246,6 +246,9 @@ pub fn run(
     match req.design {
         None => {}
         Some(DesignSource::Gain(g)) => {
+            if let GainSource::File(p) = &g {
+                regular_file(p)?;
+            }
             neurotrack::design::apply_gain_source(&mut scn, &g)?;
         }
         Some(DesignSource::Json { text, what }) => {

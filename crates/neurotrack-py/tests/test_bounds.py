@@ -182,7 +182,9 @@ def test_files_that_are_not_regular_are_not_read(tmp_path):
     proc = run_python(
         f"""
         import neurotrack as nt
-        for load in (nt.Scenario.from_file, nt.SweepSpec.from_file):
+        scn = nt.Scenario.preset("paper")
+        for load in (nt.Scenario.from_file, nt.SweepSpec.from_file,
+                     lambda p: nt.run(scn, duration=1, design=p)):
             try:
                 load({str(fifo)!r})
             except nt.OutputError as e:
@@ -192,7 +194,7 @@ def test_files_that_are_not_regular_are_not_read(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
     lines = proc.stdout.splitlines()
-    assert len(lines) == 2 and all("only regular files are read" in x for x in lines), lines
+    assert len(lines) == 3 and all("only regular files are read" in x for x in lines), lines
     with pytest.raises(nt.OutputError, match="a directory: only regular files are read"):
         nt.Scenario.from_file(tmp_path)
 

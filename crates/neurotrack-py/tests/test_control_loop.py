@@ -139,7 +139,7 @@ def test_bad_argument_shapes_and_config():
         lp.update(0.0, (1.0, 0.0), scn.reference(0.0))
     with pytest.raises(nt.ConfigError) as e:
         nt.ControlLoop(scn, controller="c30", max_dt=0.0)
-    assert e.value.field == "control_loop"
+    assert e.value.field == "max_dt" and "must be finite and > 0 (it is 0)" in e.value.rule
     with pytest.raises(nt.ConfigError) as e:
         nt.ControlLoop(scn, hold="sometimes")
     assert e.value.field == "hold"
