@@ -649,7 +649,8 @@ pub fn check_loop_config(dt: f64, cfg: &LoopConfig) -> Result<(), Error> {
     positive("max_dt", cfg.max_dt)?;
     positive("max_substep", cfg.max_substep)?;
     let substeps = (cfg.max_dt / cfg.max_substep).ceil();
-    if !(substeps <= MAX_SUBSTEPS_PER_UPDATE) {
+    // Not NaN: both are finite and > 0 (the ratio may be inf, which is refused).
+    if substeps > MAX_SUBSTEPS_PER_UPDATE {
         return Err(Error::config(
             "max_substep",
             format!(

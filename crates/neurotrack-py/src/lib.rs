@@ -680,8 +680,10 @@ fn sweep<'py>(
     let spec_ref = &spec.inner;
     // The same cap as the CLI's --jobs: the runs of the shard, and JOBS_PER_CORE x the cores.
     let cap = bridge::jobs_cap(bridge::shard_runs(spec_ref, shard));
+    // (An invalid shard is refused by the sweep itself, without a warning first.)
+    let valid_shard = shard.is_none_or(|(i, n)| i < n);
     let jobs = match jobs {
-        Some(n) if n > cap => {
+        Some(n) if valid_shard && n > cap => {
             let msg = format!(
                 "jobs = {n} lowered to {cap} (at most one thread per run and {} per available core)",
                 bridge::JOBS_PER_CORE

@@ -243,6 +243,10 @@ def test_jobs_are_capped_at_the_runs_and_a_multiple_of_the_cores():
         nt.sweep(spec, jobs=3)
     with pytest.raises(nt.ConfigError):
         nt.sweep(spec, jobs=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(nt.ConfigError):
+            nt.sweep(spec, jobs=50, shard="2/2")
 
 
 # --- item 4: a series that cannot be allocated ---------------------------------------------------
