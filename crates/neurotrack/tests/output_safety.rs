@@ -492,3 +492,147 @@ fn messages_never_echo_control_characters() {
         assert!(msg.len() < 4500, "{} bytes", msg.len());
     }
 }
+
+// Issue 27, item 10: `rm d/.neurotrack.lock` during a long run let a second writer in (the lock
+// was on the file, and a new file of that name is a new lock). The folder itself is locked too.
+#[cfg(unix)]
+#[test]
+fn removing_the_lock_files_name_does_not_release_the_lock() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("shared");
+    let first = OutputDir::prepare(&out, Command::Run, false).unwrap();
+    std::fs::remove_file(out.join(LOCK_NAME)).unwrap();
+    let e = OutputDir::prepare(&out, Command::Run, false).unwrap_err();
+    assert!(matches!(e, OutputError::Locked { .. }), "{e:?}");
+    // Replacing the name by a file of one's own does not help either.
+    std::fs::write(out.join(LOCK_NAME), b"").unwrap();
+    let e = OutputDir::prepare(&out, Command::Run, false).unwrap_err();
+    assert!(matches!(e, OutputError::Locked { .. }), "{e:?}");
+    let mut set = first.set();
+    set.write("metrics.json", b"{}").unwrap();
+    set.commit().unwrap();
+    drop(first);
+    // Released with the first writer.
+    OutputDir::prepare(&out, Command::Run, false).unwrap();
+}
+
+// Issue 27, item 17: a cancellation while timeseries.csv streams through the CSV writer came back
+// as an I/O error ("cancelled", exit 1), not as the cancellation (exit 130).
+#[test]
+fn a_cancellation_while_the_csv_streams_is_a_cancellation() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("run");
+    let mut scn = Scenario::preset("paper").unwrap();
+    scn.duration = 2.0;
+    let opts = RunOptions {
+        keep_series: true,
+        ..RunOptions::default()
+    };
+    let r = neurotrack::run(&scn, ControllerKind::C30, opts).unwrap();
+    assert!(r.series.len() > 1000);
+    let dir = OutputDir::prepare(&out, Command::Run, false).unwrap();
+    let token = CancelToken::new();
+    token.cancel();
+    let e = neurotrack::output::write_run_into(&dir, &r, Some(&token)).unwrap_err();
+    assert!(matches!(e, neurotrack::Error::Cancelled), "{e:?}");
+    drop(dir);
+    assert!(!out.exists(), "{:?}", names(&out));
+}
+
+// Issue 27, item 9: a folder written by one command is not taken over by another without force;
+// the error names the owner. `sweep` and `merge` write the same set and share folders.
+#[test]
+fn a_folder_of_one_command_is_not_taken_over_by_another() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("d");
+    let dir = OutputDir::prepare(&out, Command::Paper, false).unwrap();
+    let mut set = dir.set();
+    set.write("report.html", b"<!DOCTYPE html><p>neurotrack</p>\n")
+        .unwrap();
+    set.write("metrics.md", b"# neurotrack\n").unwrap();
+    set.commit().unwrap();
+    drop(dir);
+    for cmd in [
+        Command::Run,
+        Command::Compare,
+        Command::Sweep,
+        Command::Merge,
+    ] {
+        let e = OutputDir::prepare(&out, cmd, false).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                OutputError::OwnedByAnother {
+                    owner: Command::Paper,
+                    ..
+                }
+            ),
+            "{cmd}: {e:?}"
+        );
+        let m = e.to_string();
+        assert!(
+            m.contains("`neurotrack paper`") && m.contains("--force"),
+            "{m}"
+        );
+    }
+    OutputDir::prepare(&out, Command::Paper, false).unwrap();
+    OutputDir::prepare(&out, Command::Run, true).unwrap();
+    // Without the manifest, a file only `paper` writes tells the owner.
+    std::fs::remove_file(out.join(MANIFEST_NAME)).unwrap();
+    let e = OutputDir::prepare(&out, Command::Run, false).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            OutputError::OwnedByAnother {
+                owner: Command::Paper,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("report.html"), "{e}");
+    // sweep <-> merge.
+    let s = root.path().join("s");
+    let dir = OutputDir::prepare(&s, Command::Sweep, false).unwrap();
+    let mut set = dir.set();
+    set.write("runs.csv", b"sample,controller,\n").unwrap();
+    set.commit().unwrap();
+    drop(dir);
+    OutputDir::prepare(&s, Command::Merge, false).unwrap();
+    assert!(OutputDir::prepare(&s, Command::Run, false).is_err());
+}
+
+// Issue 27, item 8: a user's `{"name": "mine"}` saved as summary.json was taken for neurotrack's
+// (its first key was one neurotrack writes) and replaced without force.
+#[test]
+fn a_users_json_under_an_output_name_is_foreign() {
+    for (name, cmd) in [
+        ("summary.json", Command::Sweep),
+        ("sweep.json", Command::Sweep),
+        ("metrics.json", Command::Run),
+    ] {
+        for text in [
+            "{\"name\": \"mine\"}\n",
+            "{\"runs\": 3}\n",
+            "{\"preset\": \"mine\"}\n",
+            "{\"sweep\": \"mine\", \"kind\": 1}\n",
+        ] {
+            let root = tempfile::tempdir().unwrap();
+            let d = root.path().join("d");
+            std::fs::create_dir(&d).unwrap();
+            std::fs::write(d.join(name), text).unwrap();
+            let e = OutputDir::prepare(&d, cmd, false).unwrap_err();
+            assert!(
+                matches!(e, OutputError::Foreign { .. }),
+                "{name} = {text}: {e:?}"
+            );
+            assert_eq!(read(d.join(name)), text.as_bytes());
+        }
+    }
+    // neurotrack's own files, in a folder whose manifest is gone, are still its own.
+    let root = tempfile::tempdir().unwrap();
+    let d = root.path().join("run");
+    write_run(&d, &short_run()).unwrap();
+    std::fs::remove_file(d.join(MANIFEST_NAME)).unwrap();
+    OutputDir::prepare(&d, Command::Run, false).unwrap();
+}

@@ -3,8 +3,8 @@
 use super::manifest::Manifest;
 use super::set::OutputSet;
 use super::{
-    is_output_name, is_temporary_name, printable, Command, OutputError, LEGACY_MARKER, LOCK_NAME,
-    MANIFEST_NAME, TMP_PREFIX,
+    is_output_name, is_temporary_name, printable, writers_of, Command, OutputError, LEGACY_MARKER,
+    LOCK_NAME, MANIFEST_NAME, TMP_PREFIX,
 };
 use std::fs::File;
 use std::io::Read;
@@ -28,6 +28,9 @@ pub struct OutputDir {
     path: PathBuf,
     command: Command,
     lock: Option<File>,
+    /// The folder itself, open and locked (`flock`): removing the lock file's name does not
+    /// release this lock.
+    dir_lock: Option<File>,
     /// The topmost folder `prepare` created (removed on drop if nothing was committed).
     created: Option<PathBuf>,
     stale_removed: Vec<String>,
@@ -70,14 +73,13 @@ impl OutputDir {
                 return Ok(());
             }
             let foreign = foreign_entries(path)?;
-            if foreign.is_empty() {
-                Ok(())
-            } else {
-                Err(OutputError::Foreign {
+            if !foreign.is_empty() {
+                return Err(OutputError::Foreign {
                     dir: path.to_path_buf(),
                     entries: foreign,
-                })
+                });
             }
+            check_owner(path, command)
         };
         // Before touching anything: a refused folder is left exactly as it was.
         if created.is_none() {
@@ -87,6 +89,7 @@ impl OutputDir {
             path: path.to_path_buf(),
             command,
             lock: None,
+            dir_lock: None,
             created,
             stale_removed: Vec::new(),
             committed: AtomicBool::new(false),
@@ -97,6 +100,7 @@ impl OutputDir {
             .tempfile_in(&dir.path)
             .map_err(|e| OutputError::io(&dir.path, e))?;
         dir.lock = Some(lock(&dir.path)?);
+        dir.dir_lock = lock_dir(&dir.path)?;
         dir.stale_removed = remove_stale(&dir.path)?;
         // Again under the lock (another process may have written in between).
         refuse_foreign(&dir.path)?;
@@ -138,6 +142,7 @@ impl Drop for OutputDir {
             let _ = std::fs::remove_file(self.path.join(LOCK_NAME));
             drop(lock);
         }
+        drop(self.dir_lock.take());
         let mut p = self.path.clone();
         loop {
             if std::fs::remove_dir(&p).is_err() || p == top {
@@ -225,6 +230,70 @@ fn lock(dir: &Path) -> Result<File, OutputError> {
         });
     }
     Ok(file)
+}
+
+/// Lock the folder itself: `flock` on an open descriptor of the folder, which no removal or
+/// replacement of a name inside it releases (the lock file's lock alone is lost when its name is
+/// removed and a second writer creates a new one). Held until the returned file is closed.
+#[cfg(unix)]
+fn lock_dir(dir: &Path) -> Result<Option<File>, OutputError> {
+    let f = File::open(dir).map_err(|e| OutputError::io(dir, e))?;
+    match f.try_lock() {
+        Ok(()) => Ok(Some(f)),
+        Err(std::fs::TryLockError::WouldBlock) => Err(OutputError::Locked {
+            dir: dir.to_path_buf(),
+        }),
+        Err(std::fs::TryLockError::Error(e)) => Err(OutputError::io(dir, e)),
+    }
+}
+
+/// Elsewhere a folder cannot be opened as a file: the lock file's lock is the only one.
+#[cfg(not(unix))]
+fn lock_dir(_dir: &Path) -> Result<Option<File>, OutputError> {
+    Ok(None)
+}
+
+/// Refuse a folder that another command wrote ([`OutputError::OwnedByAnother`]): the command in
+/// its manifest, or, without a manifest, a file of neurotrack's that `command` never writes
+/// (e.g. `report.html` of `paper` for `run`). `sweep` and `merge` share their folders.
+fn check_owner(dir: &Path, command: Command) -> Result<(), OutputError> {
+    let refuse = |owner: Command, reason: String| OutputError::OwnedByAnother {
+        dir: dir.to_path_buf(),
+        owner,
+        command,
+        reason,
+    };
+    if let Some(m) = Manifest::read(dir).ok().flatten() {
+        if !command.may_take_over(m.command) {
+            return Err(refuse(m.command, format!("its {MANIFEST_NAME} says so")));
+        }
+        return Ok(());
+    }
+    for (i, entry) in std::fs::read_dir(dir)
+        .map_err(|e| OutputError::io(dir, e))?
+        .enumerate()
+    {
+        if i >= MAX_ENTRIES {
+            break;
+        }
+        let entry = entry.map_err(|e| OutputError::io(dir, e))?;
+        let name = entry.file_name();
+        let Some(name) = name.to_str() else { continue };
+        let writers = writers_of(name);
+        if writers.is_empty() || !entry.file_type().is_ok_and(|t| t.is_file()) {
+            continue;
+        }
+        if !writers.iter().any(|w| command.may_take_over(*w)) {
+            return Err(refuse(
+                writers[0],
+                format!(
+                    "it holds {}, which `neurotrack {command}` does not write",
+                    printable(name)
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(unix)]
@@ -338,6 +407,48 @@ fn classify(dir: &Path, depth: usize, foreign: &mut Vec<String>) -> Result<bool,
     Ok(any_ours)
 }
 
+/// The largest JSON file parsed to tell whether neurotrack wrote it (its own are a few kB).
+const MAX_JSON_SNIFF_BYTES: u64 = 1 << 20;
+
+/// Whether the JSON file `name` at `path` is an object with every top-level key neurotrack
+/// writes into a file of that name (a user's `{"name": "mine"}` is not, whatever its first key).
+fn json_looks_like_ours(path: &Path, name: &str) -> bool {
+    let shapes: &[&[&str]] = match name {
+        "metrics.json" => &[
+            &["preset", "controller", "duration_s", "dt", "status"],
+            &["scenario", "runs"],
+        ],
+        "summary.json" => &[&[
+            "sweep",
+            "kind",
+            "samples_total",
+            "controllers",
+            "per_controller",
+        ]],
+        "sweep.json" => &[&[
+            "format",
+            "name",
+            "kind",
+            "samples_total",
+            "controllers",
+            "shard",
+            "runs",
+        ]],
+        _ => return false,
+    };
+    let Ok(bytes) = crate::limits::read_input_file(path, MAX_JSON_SNIFF_BYTES, "a JSON output")
+    else {
+        return false;
+    };
+    let Ok(serde_json::Value::Object(map)) = serde_json::from_slice::<serde_json::Value>(&bytes)
+    else {
+        return false;
+    };
+    shapes
+        .iter()
+        .any(|keys| keys.iter().all(|k| map.contains_key(*k)))
+}
+
 /// For a folder written before manifests existed: whether the file `name` starts the way
 /// neurotrack writes that file (so a user's own `metrics.json` is not mistaken for ours).
 fn looks_like_ours(path: &Path, name: &str) -> bool {
@@ -364,23 +475,7 @@ fn looks_like_ours(path: &Path, name: &str) -> bool {
         ("runs.csv", _) => head.starts_with("sample,controller,"),
         ("report.html", _) => head.starts_with("<!DOCTYPE html>") && head.contains("neurotrack"),
         (_, "md") => head.starts_with("# neurotrack") || head.starts_with("# Sweep `"),
-        (_, "json") => {
-            let rest = head
-                .trim_start()
-                .strip_prefix('{')
-                .unwrap_or("")
-                .trim_start();
-            [
-                "\"preset\"",
-                "\"findings\"",
-                "\"runs\"",
-                "\"scenario\"",
-                "\"sweep\"",
-                "\"name\"",
-            ]
-            .iter()
-            .any(|k| rest.starts_with(k))
-        }
+        (_, "json") => json_looks_like_ours(path, name),
         (_, "svg") => head.starts_with("<svg") || head.starts_with("<?xml"),
         (_, "png") => raw.starts_with(b"\x89PNG\r\n\x1a\n"),
         _ => false,

@@ -6,20 +6,28 @@
 //!   neurotrack's own files unless `force`. A folder it had to create is removed again if nothing
 //!   was committed into it.
 //! - **One writer per folder.** `prepare` takes an advisory exclusive lock on
-//!   [`LOCK_NAME`] inside the folder ([`std::fs::File::try_lock`]); a second writer fails at once
-//!   with [`OutputError::Locked`] naming the folder. The lock is held until the [`OutputDir`] is
+//!   [`LOCK_NAME`] inside the folder and (on Unix) on the open folder itself
+//!   ([`std::fs::File::try_lock`], `flock`), so that removing or replacing the lock file's name
+//!   does not let a second writer in; a second writer fails at once with
+//!   [`OutputError::Locked`] naming the folder. The locks are held until the [`OutputDir`] is
 //!   dropped.
+//! - **One command per folder.** A folder written by another command (its manifest's `command`,
+//!   or without a manifest a file only that command writes) is refused with
+//!   [`OutputError::OwnedByAnother`] naming the owner, unless `force`; `sweep` and `merge` write
+//!   the same set and share folders.
 //! - **Stale temporaries are removed by the lock holder.** Whoever holds the lock deletes every
 //!   temporary of neurotrack's left in the folder (by name, no PID check: a PID means nothing on
 //!   another node of a cluster), including the names older versions used.
 //! - **Temporaries never follow or reuse a path.** Each file is written to a fresh temporary
 //!   created in the folder with `O_CREAT | O_EXCL` ([`tempfile::Builder`]), under a random name
-//!   starting with [`TMP_PREFIX`]; a planted file or symbolic link is never opened. A final name is
+//!   starting with [`TMP_PREFIX`], with mode 0666 less the umask; a planted file or symbolic
+//!   link is never opened. A final name is
 //!   replaced by `rename`, which replaces a planted link itself, never the file it points to.
 //! - **All or nothing.** Files are collected in an [`OutputSet`]; nothing appears under a final
 //!   name until every file of the set is written and synced. [`OutputSet::commit`] then (1) checks
 //!   that no final name is a folder, (2) moves the old manifest and the old files aside (to
-//!   temporaries; the old manifest's files that the new set lacks as well), (3) renames the new
+//!   temporaries; the old manifest's files that the new set lacks as well, unless another
+//!   command wrote them and `force` took the folder over: those are kept), (3) renames the new
 //!   files into place, (4) renames the new manifest into place, (5) deletes the old files. A failure in (2)-(4) moves everything back, so the previous set
 //!   stays intact. Dropping a set (an error or a cancellation) deletes its temporaries.
 //! - **The invariant.** A folder whose [`MANIFEST_NAME`] lists files that exist with the listed
@@ -27,7 +35,8 @@
 //!   step (3) leaves no manifest at all (it was moved aside in step (2)), never one that lies.
 //! - **Foreign files.** A folder is neurotrack's own when it holds only: the files of its manifest,
 //!   files with the names neurotrack writes ([`is_output_name`]; in a folder without a manifest
-//!   or the legacy marker such a file must also start the way neurotrack writes it), neurotrack's
+//!   or the legacy marker such a file must also look the way neurotrack writes it: a JSON file
+//!   must hold every top-level key neurotrack writes under that name), neurotrack's
 //!   lock, temporaries and markers, and subfolders that are themselves neurotrack output folders.
 //!   Anything else is refused with [`OutputError::Foreign`] unless `force`; with `force` foreign
 //!   files are kept and only the set's own names are replaced.
@@ -152,6 +161,31 @@ impl Command {
     }
 }
 
+/// The commands that write a file named `name` (empty for a name neurotrack does not write).
+/// `sweep` and `merge` write the same set, so either takes over the other's folder.
+pub(crate) fn writers_of(name: &str) -> &'static [Command] {
+    use Command::*;
+    match name {
+        "timeseries.csv" => &[Run],
+        "metrics.json" => &[Run, Paper, Compare],
+        "metrics.md" => &[Paper, Compare],
+        "report.html" => &[Paper],
+        "runs.csv" | "summary.json" | "summary.md" | "sweep.json" => &[Sweep, Merge],
+        n if is_output_name(n) && n.starts_with("compare_") => &[Compare],
+        n if is_output_name(n) => &[Paper],
+        _ => &[],
+    }
+}
+
+impl Command {
+    /// Whether `self` may write into a folder that `owner` wrote without `--force`: the same
+    /// command, or `sweep` and `merge` (which write the same set).
+    pub fn may_take_over(self, owner: Command) -> bool {
+        use Command::*;
+        self == owner || matches!((self, owner), (Sweep, Merge) | (Merge, Sweep))
+    }
+}
+
 impl std::fmt::Display for Command {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.as_str())
@@ -177,6 +211,21 @@ pub enum OutputError {
         dir: PathBuf,
         /// The first few foreign entries (names escaped).
         entries: Vec<String>,
+    },
+    /// The folder holds the output of another command, which this one does not take over.
+    #[error(
+        "{}: holds the output of `neurotrack {owner}` ({reason}); `neurotrack {command}` does not replace another command's results: choose another output folder or pass --force to write into it anyway",
+        dir.display()
+    )]
+    OwnedByAnother {
+        /// The folder.
+        dir: PathBuf,
+        /// The command that wrote it.
+        owner: Command,
+        /// The command that was asked to write it.
+        command: Command,
+        /// How the owner is known (its manifest, or a file only that command writes).
+        reason: String,
     },
     /// Another neurotrack process is writing into the folder.
     #[error("{}: another neurotrack process is writing into this folder (its lock {} is held); wait for it or choose another output folder", dir.display(), LOCK_NAME)]
@@ -249,6 +298,7 @@ impl From<OutputError> for crate::Error {
             | OutputError::Io { ref path, .. } => io(path, &e),
             OutputError::Foreign { ref dir, .. }
             | OutputError::Locked { ref dir }
+            | OutputError::OwnedByAnother { ref dir, .. }
             | OutputError::Incomplete { ref dir, .. } => io(dir, &e),
             OutputError::Cancelled => crate::Error::Cancelled,
         }

@@ -53,8 +53,29 @@ impl std::fmt::Display for CancelledIo {
 
 impl std::error::Error for CancelledIo {}
 
+/// Whether `e` is (or wraps, e.g. inside a `csv::Error`) the cancellation of a [`StreamedFile`].
 fn is_cancel(e: &std::io::Error) -> bool {
-    e.get_ref().is_some_and(|inner| inner.is::<CancelledIo>())
+    match e.get_ref() {
+        Some(inner) if inner.is::<CancelledIo>() => true,
+        Some(inner) => inner
+            .downcast_ref::<csv::Error>()
+            .is_some_and(|c| matches!(c.kind(), csv::ErrorKind::Io(io) if is_cancel(io))),
+        None => false,
+    }
+}
+
+/// A fresh temporary in `dir` (`O_CREAT | O_EXCL`, random name after [`TMP_PREFIX`]) created with
+/// mode 0666 less the process's umask, as other tools create their files (tempfile's own default
+/// is 0600 whatever the umask).
+pub(super) fn temporary_in(dir: &Path) -> std::io::Result<NamedTempFile> {
+    let mut b = tempfile::Builder::new();
+    b.prefix(TMP_PREFIX);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        b.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    b.tempfile_in(dir)
 }
 
 /// A temporary file that counts and checksums what goes through it.
@@ -225,10 +246,8 @@ impl<'d> OutputSet<'d> {
 
     /// A fresh temporary for the final `name` (no name checks).
     fn open(&self, name: &str) -> Result<StreamedFile, OutputError> {
-        let file = tempfile::Builder::new()
-            .prefix(TMP_PREFIX)
-            .tempfile_in(self.dir.path())
-            .map_err(|e| OutputError::io(self.dir.path(), e))?;
+        let file =
+            temporary_in(self.dir.path()).map_err(|e| OutputError::io(self.dir.path(), e))?;
         Ok(StreamedFile {
             name: name.to_string(),
             dir: self.dir.path().to_path_buf(),
@@ -263,7 +282,8 @@ impl<'d> OutputSet<'d> {
     ) -> Result<(), OutputError> {
         let mut f = self.stream(name)?;
         if let Err(e) = fill(&mut f) {
-            return Err(if is_cancel(&e) {
+            let cancelled = self.cancel.as_ref().is_some_and(CancelToken::is_cancelled);
+            return Err(if cancelled || is_cancel(&e) {
                 OutputError::Cancelled
             } else {
                 OutputError::io(self.dir.path().join(name), e)
@@ -326,7 +346,11 @@ impl<'d> OutputSet<'d> {
         }
         // (2) The old manifest goes first: from here on no manifest claims the old set. The old
         // set's files that the new one does not have go too (they would be stale).
-        let old = Manifest::read(&dir).ok().flatten();
+        // (Another command's set, taken over with `force`, is not stale: its files are kept.)
+        let old = Manifest::read(&dir)
+            .ok()
+            .flatten()
+            .filter(|m| self.dir.command().may_take_over(m.command));
         swap.set_aside(MANIFEST_NAME)?;
         for f in old.iter().flat_map(|m| &m.files) {
             if !self.staged.iter().any(|s| s.name == f.name) {
