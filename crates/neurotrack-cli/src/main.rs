@@ -415,13 +415,17 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             if let Some(w) = spec.check_runs(shard.unwrap_or((0, 1)))? {
                 eprintln!("warning: {w}");
             }
+            let threads = neurotrack::sweep::sweep_threads(&spec, shard.unwrap_or((0, 1)), jobs)?;
+            if jobs.is_some() && threads.lowered() {
+                eprintln!("note: --jobs: {threads}");
+            }
             let dir = OutputDir::prepare(&out, Out::Sweep, force)?;
             let started = std::time::Instant::now();
             let bar = progress::Bar::runs();
             let outcome = run_sweep(
                 &spec,
                 &neurotrack::sweep::SweepOptions {
-                    jobs,
+                    jobs: Some(threads.threads),
                     shard,
                     progress: &bar,
                     lanes,

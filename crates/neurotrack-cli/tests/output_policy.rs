@@ -348,3 +348,84 @@ fn run_without_out_writes_a_folder_named_after_scenario_controller_and_gain() {
         assert!(text(&o.stdout).contains(folder), "{}", text(&o.stdout));
     }
 }
+
+// Issue 27, item 3: `sweep --jobs 20000` on a 3-run sweep started 16,866 threads. The threads are
+// capped (one per run, MAX_JOBS_PER_CPU per CPU) with a note.
+#[test]
+fn jobs_above_the_runs_are_lowered_with_a_note() {
+    let root = tempfile::tempdir().unwrap();
+    let cfg = root.path().join("policy.toml");
+    std::fs::write(&cfg, SWEEP).unwrap();
+    let out = root.path().join("out");
+    let o = run(&s(&[
+        "sweep",
+        "--config",
+        &p(&cfg),
+        "--jobs",
+        "64",
+        "--out",
+        &p(&out),
+    ]));
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("note: --jobs: 64 worker threads asked for, 4 started"),
+        "{err}"
+    );
+    // Within the bounds: no note.
+    let o = run(&s(&[
+        "sweep",
+        "--config",
+        &p(&cfg),
+        "--jobs",
+        "2",
+        "--out",
+        &p(&out),
+    ]));
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(!text(&o.stderr).contains("note:"), "{}", text(&o.stderr));
+}
+
+// Issue 27, item 3: SIGTERM stops a sweep whatever --jobs asks for (it ran 673 s at --jobs 20000).
+#[cfg(unix)]
+#[test]
+fn sigterm_stops_a_sweep_at_any_jobs() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("out");
+    let cfg = root.path().join("long.toml");
+    let long = SWEEP
+        .replace("samples = 4", "samples = 5000")
+        .replace("duration = 0.2", "duration = 60.0");
+    std::fs::write(&cfg, long).unwrap();
+    let mut child = bin()
+        .args([
+            "sweep",
+            "--config",
+            &p(&cfg),
+            "--jobs",
+            "20000",
+            "--out",
+            &p(&out),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let pid = child.id().to_string();
+    let k = Command::new("kill").args(["-TERM", &pid]).status().unwrap();
+    assert!(k.success());
+    let t = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if t.elapsed().as_secs() > 60 {
+            let _ = child.kill();
+            panic!("the sweep did not stop within 60 s of SIGTERM");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", text(&o.stderr));
+    assert!(text(&o.stderr).contains("20000 worker threads asked for"));
+    assert!(temporaries(&out).is_empty(), "{:?}", temporaries(&out));
+    assert!(!out.join("runs.csv").exists());
+}

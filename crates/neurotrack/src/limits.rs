@@ -20,6 +20,12 @@ pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
 /// The largest result table read back (`runs.csv` of one shard): 8 GiB. At most
 /// [`MAX_RUNS_PER_PROCESS`] rows of a few hundred bytes fit well inside it.
 pub const MAX_TABLE_BYTES: u64 = 8 << 30;
+/// The longest record (row) of a `runs.csv` read back: 1 MiB (a row written by neurotrack has a
+/// few hundred bytes; its longest cell is a run's message).
+pub const MAX_RUNS_CSV_RECORD_BYTES: u64 = 1 << 20;
+/// The most worker threads a sweep starts per available CPU: more only contend for the same
+/// cores.
+pub const MAX_JOBS_PER_CPU: usize = 4;
 /// The largest `sweep.json` read back: 16 MiB.
 pub const MAX_SWEEP_JSON_BYTES: u64 = 16 << 20;
 /// The relative tolerance of the whole-number-of-steps rule: `duration / dt` must be within
@@ -57,6 +63,54 @@ pub fn check_series_total(runs: u64, rows: u64) -> Result<(), LimitError> {
             gb(MAX_SERIES_ROWS_TOTAL)
         ),
     })
+}
+
+/// The worker threads of a sweep, after [`worker_threads`] bounded the request.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct WorkerThreads {
+    /// The threads started.
+    pub threads: usize,
+    /// The threads asked for (`jobs`; the available parallelism when not given).
+    pub requested: usize,
+    /// The runs to do.
+    pub runs: u64,
+    /// The available parallelism (CPUs).
+    pub cpus: usize,
+}
+
+impl WorkerThreads {
+    /// Whether fewer threads start than were asked for.
+    pub fn lowered(&self) -> bool {
+        self.threads < self.requested
+    }
+}
+
+impl std::fmt::Display for WorkerThreads {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} worker threads asked for, {} started: at most one per run ({} runs) and at most {MAX_JOBS_PER_CPU} per CPU ({} CPUs)",
+            self.requested, self.threads, self.runs, self.cpus
+        )
+    }
+}
+
+/// The worker threads for `runs` runs when `requested` are asked for (`None`: one per CPU) on a
+/// machine with `cpus` CPUs: at most one per run and at most [`MAX_JOBS_PER_CPU`] per CPU, at
+/// least one. (A request of 0 is the caller's to refuse.)
+pub fn worker_threads(requested: Option<usize>, runs: u64, cpus: usize) -> WorkerThreads {
+    let cpus = cpus.max(1);
+    let requested = requested.unwrap_or(cpus).max(1);
+    let per_run = usize::try_from(runs).unwrap_or(usize::MAX).max(1);
+    let threads = requested
+        .min(per_run)
+        .min(cpus.saturating_mul(MAX_JOBS_PER_CPU));
+    WorkerThreads {
+        threads,
+        requested,
+        runs,
+        cpus,
+    }
 }
 
 /// A request that would exceed a bound.
@@ -414,6 +468,35 @@ mod tests {
             assert!(steps(d, dt, 100).is_err(), "{d} {dt}");
         }
         assert!(steps(1e-4, 1e-3, 100).is_err());
+    }
+
+    #[test]
+    fn worker_threads_are_bounded_by_the_runs_and_the_cpus() {
+        // The case: 20000 threads asked for a 3-run sweep.
+        let w = worker_threads(Some(20_000), 3, 2);
+        assert_eq!((w.threads, w.requested), (3, 20_000));
+        assert!(w.lowered());
+        let m = w.to_string();
+        assert!(
+            m.contains("20000 worker threads asked for, 3 started") && m.contains("3 runs"),
+            "{m}"
+        );
+        // Many runs: at most MAX_JOBS_PER_CPU per CPU.
+        assert_eq!(
+            worker_threads(Some(20_000), 1_000, 2).threads,
+            2 * MAX_JOBS_PER_CPU
+        );
+        // Saturating, never overflowing.
+        assert_eq!(
+            worker_threads(Some(usize::MAX), u64::MAX, usize::MAX).threads,
+            usize::MAX
+        );
+        // Within the bounds the request stands; none given is one per CPU.
+        let w = worker_threads(Some(3), 1_000, 2);
+        assert_eq!(w.threads, 3);
+        assert!(!w.lowered());
+        assert_eq!(worker_threads(None, 1_000, 2).threads, 2);
+        assert_eq!(worker_threads(None, 0, 0).threads, 1);
     }
 
     #[test]

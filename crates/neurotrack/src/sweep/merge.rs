@@ -3,12 +3,12 @@
 use super::cfg_err;
 use super::kernel::{LaneKernel, LaneMath};
 use super::run::SweepOutcome;
-use super::runs::{parse_runs_csv, RunRow};
+use super::runs::{parse_runs_from, RunRow};
 use super::summary::summarize;
 use crate::controllers::ControllerKind;
 use crate::error::{Error, Result};
 use crate::limits;
-use crate::output::{json_bytes, CancelToken, Command, OutputDir};
+use crate::output::{json_bytes, verify, CancelToken, Command, OutputDir, OutputError};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -154,6 +154,7 @@ pub fn merge_into(
     }
     let mut metas: Vec<(PathBuf, SweepJson)> = Vec::new();
     for d in dirs {
+        check_shard_set(d)?;
         let p = d.join("sweep.json");
         let text = limits::read_input_text(&p, limits::MAX_SWEEP_JSON_BYTES, "a sweep.json")?;
         let j: SweepJson = serde_json::from_str(&text).map_err(|e| Error::Json {
@@ -250,7 +251,8 @@ pub fn merge_into(
         .iter()
         .map(|(_, j)| j.runs as u64)
         .fold(0, u64::saturating_add);
-    let mut rows = Vec::with_capacity(limits::bounded_capacity(
+    let mut rows = Vec::new();
+    let capacity = limits::bounded_capacity(
         claimed,
         dirs.iter()
             .filter_map(|d| std::fs::metadata(d.join("runs.csv")).ok())
@@ -258,11 +260,20 @@ pub fn merge_into(
             .fold(0, u64::saturating_add),
         8,
         limits::MAX_RUNS_PER_PROCESS,
-    ));
+    );
+    rows.try_reserve(capacity)
+        .map_err(|_| out_of_memory(p0, capacity))?;
     for (d, (_, j)) in dirs.iter().zip(&metas) {
         let p = d.join("runs.csv");
-        let bytes = limits::read_input_file(&p, limits::MAX_TABLE_BYTES, "a runs.csv")?;
-        let shard_rows = parse_runs_csv(&bytes, &meta.params, &p)?;
+        // Streamed, never read whole: each record is capped, the rows reserved fallibly.
+        let file = open_table(&p)?;
+        let shard_rows = parse_runs_from(
+            RecordCap::new(std::io::BufReader::with_capacity(1 << 16, file)),
+            &meta.params,
+            &p,
+        )?;
+        rows.try_reserve(shard_rows.len())
+            .map_err(|_| out_of_memory(&p, shard_rows.len()))?;
         if shard_rows.len() != j.runs {
             return Err(Error::io(
                 &p,
@@ -318,4 +329,139 @@ pub fn merge_into(
     outcome.merged_from_shards = Some(n);
     write_outputs_into(out, &outcome, cancel)?;
     Ok(outcome)
+}
+
+/// Refuse a shard folder whose output set does not verify against its manifest (e.g. a commit
+/// killed half-way, which leaves the files of two sets and no manifest), or whose manifest is not
+/// that of a sweep's outputs: only a complete set of `sweep` (or `merge`) is merged.
+fn check_shard_set(dir: &Path) -> Result<()> {
+    let refuse = |reason: String| {
+        Error::io(
+            dir,
+            format!("not a complete sweep output: {reason}; run this shard again before merging"),
+        )
+    };
+    let m = verify(dir).map_err(|e| match e {
+        OutputError::Incomplete { reason, .. } => refuse(reason),
+        OutputError::Io { path, source } => refuse(format!("{}: {source}", path.display())),
+        other => other.into(),
+    })?;
+    if !matches!(m.command, Command::Sweep | Command::Merge) {
+        return Err(refuse(format!(
+            "its manifest was written by `neurotrack {}`",
+            m.command
+        )));
+    }
+    for f in ["runs.csv", "sweep.json"] {
+        if !m.lists(f) {
+            return Err(refuse(format!("its manifest does not list {f}")));
+        }
+    }
+    Ok(())
+}
+
+/// Open a shard's `runs.csv`, refusing one larger than [`limits::MAX_TABLE_BYTES`].
+fn open_table(p: &Path) -> Result<std::fs::File> {
+    let file = std::fs::File::open(p).map_err(|e| Error::io(p, e))?;
+    let len = file.metadata().map_err(|e| Error::io(p, e))?.len();
+    if len > limits::MAX_TABLE_BYTES {
+        return Err(limits::LimitError::FileTooLarge {
+            path: p.to_path_buf(),
+            bytes: len,
+            limit: limits::MAX_TABLE_BYTES,
+            what: "a runs.csv".into(),
+        }
+        .into());
+    }
+    Ok(file)
+}
+
+fn out_of_memory(p: &Path, rows: usize) -> Error {
+    Error::io(
+        p,
+        format!(
+            "not enough memory to hold {rows} rows of the shards; merge fewer or smaller shards"
+        ),
+    )
+}
+
+/// A reader of a CSV table that fails once one record (a line outside quotes) exceeds
+/// [`limits::MAX_RUNS_CSV_RECORD_BYTES`], so that the CSV reader never buffers an unbounded
+/// record (e.g. a file of NUL bytes without a line feed). Quotes are counted as the CSV writer
+/// writes them (a field with `"` is quoted and its quotes doubled).
+struct RecordCap<R> {
+    inner: R,
+    in_quotes: bool,
+    record: u64,
+}
+
+impl<R> RecordCap<R> {
+    fn new(inner: R) -> Self {
+        Self {
+            inner,
+            in_quotes: false,
+            record: 0,
+        }
+    }
+}
+
+impl<R: std::io::Read> std::io::Read for RecordCap<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        for &b in &buf[..n] {
+            match b {
+                b'"' => self.in_quotes = !self.in_quotes,
+                b'\n' if !self.in_quotes => {
+                    self.record = 0;
+                    continue;
+                }
+                _ => {}
+            }
+            self.record += 1;
+            if self.record > limits::MAX_RUNS_CSV_RECORD_BYTES {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    format!(
+                        "a record is longer than {} bytes, the most a row of runs.csv may have (this is not a runs.csv written by neurotrack)",
+                        limits::MAX_RUNS_CSV_RECORD_BYTES
+                    ),
+                ));
+            }
+        }
+        Ok(n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Read;
+
+    #[test]
+    fn a_record_longer_than_the_cap_fails_the_read() {
+        let cap = limits::MAX_RUNS_CSV_RECORD_BYTES as usize;
+        let mut ok = Vec::new();
+        // Many short lines, and a quoted field with line feeds and doubled quotes: no failure.
+        let text = format!("a,b\n{}\"x\n\"\"y\",1\n", "1,2\n".repeat(cap));
+        RecordCap::new(text.as_bytes())
+            .read_to_end(&mut ok)
+            .unwrap();
+        assert_eq!(ok, text.as_bytes());
+        // One line one byte longer than the cap fails; one of exactly the cap does not.
+        let exact = vec![b'x'; cap];
+        RecordCap::new(&exact[..])
+            .read_to_end(&mut Vec::new())
+            .unwrap();
+        let long = vec![0u8; cap + 1];
+        let e = RecordCap::new(&long[..])
+            .read_to_end(&mut Vec::new())
+            .unwrap_err();
+        assert!(e.to_string().contains("longer than"), "{e}");
+        // A line feed inside quotes does not end the record.
+        let mut quoted = b"\"".to_vec();
+        quoted.extend(std::iter::repeat_n(b"\n"[0], cap + 1));
+        assert!(RecordCap::new(&quoted[..])
+            .read_to_end(&mut Vec::new())
+            .is_err());
+    }
 }

@@ -90,7 +90,7 @@ pub use merge::{
     SweepJson, SweepMeta, SWEEP_JSON_FORMAT,
 };
 pub use params::{set_path, Distribution, ParamValue, DISTRIBUTIONS};
-pub use run::{run_sweep, SweepOptions, SweepOutcome};
+pub use run::{run_sweep, sweep_threads, SweepOptions, SweepOutcome};
 pub use runs::{parse_runs_csv, runs_csv, runs_csv_header, RunRow, METRICS};
 pub use shard::{parse_shard, shard_from_env};
 pub use spec::{MonteCarloFile, SweepDesign, SweepFile, SweepSpec};

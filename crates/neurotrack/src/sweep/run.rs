@@ -11,6 +11,7 @@ use super::spec::SweepSpec;
 use super::summary::Summary;
 use crate::controllers::ControllerKind;
 use crate::error::{Error, Result};
+use crate::limits;
 use crate::progress::Progress;
 use crate::runner::{run_checked, MetricsJson, RunOptions};
 use crate::scenario::{Checked, ScanCache, Scenario};
@@ -19,7 +20,7 @@ use crate::status::RunStatus;
 /// Options of [`run_sweep`].
 #[derive(Clone, Copy)]
 pub struct SweepOptions<'a> {
-    /// Worker threads (default: the available parallelism).
+    /// Worker threads (default: the available parallelism), bounded by [`sweep_threads`].
     pub jobs: Option<usize>,
     /// `(i, N)`: run only the samples with `index % N == i`.
     pub shard: Option<(usize, usize)>,
@@ -247,16 +248,31 @@ fn chunk_outcomes(
         .collect())
 }
 
+/// The worker threads [`run_sweep`] starts for shard `shard` of `spec` when `jobs` are asked
+/// for (`None`: one per CPU): [`limits::worker_threads`] bounds them by the shard's runs and by
+/// [`limits::MAX_JOBS_PER_CPU`] per CPU. A caller tells the user when the request was lowered
+/// ([`limits::WorkerThreads::lowered`]; its `Display` says why). `jobs = 0` is refused.
+pub fn sweep_threads(
+    spec: &SweepSpec,
+    shard: (usize, usize),
+    jobs: Option<usize>,
+) -> Result<limits::WorkerThreads> {
+    let (i, n) = check_shard(shard)?;
+    if jobs == Some(0) {
+        return Err(cfg_err("jobs", "must be >= 1"));
+    }
+    let samples = spec.n_samples().saturating_sub(i).div_ceil(n);
+    let runs = (samples as u64).saturating_mul(spec.controllers().len() as u64);
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    Ok(limits::worker_threads(jobs, runs, cpus))
+}
+
 /// Run the samples of a sweep (or of one shard) in parallel: one run per (sample, controller),
 /// no time series kept. Fails with [`Error::Cancelled`] when `opts.progress` asks it to stop.
 pub fn run_sweep(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepOutcome> {
     use rayon::prelude::*;
     let shard = check_shard(opts.shard.unwrap_or((0, 1)))?;
-    let jobs = match opts.jobs {
-        Some(0) => return Err(cfg_err("jobs", "must be >= 1")),
-        Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+    let jobs = sweep_threads(spec, shard, opts.jobs)?.threads;
     spec.check_runs(shard)?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
     let samples: Vec<usize> = (shard.0..spec.n_samples()).step_by(shard.1).collect();

@@ -85,8 +85,19 @@ pub fn runs_csv(params: &[String], rows: &[RunRow]) -> Result<Vec<u8>> {
 
 /// Parse `runs.csv` bytes written by [`runs_csv`]; the header must match `params`.
 pub fn parse_runs_csv(bytes: &[u8], params: &[String], what: &Path) -> Result<Vec<RunRow>> {
+    parse_runs_from(bytes, params, what)
+}
+
+/// [`parse_runs_csv`] from a reader (streamed: only one record is held at a time besides the
+/// rows); the rows are reserved fallibly, so a table too large for the memory available is
+/// refused with an error naming `what`, never an abort.
+pub(super) fn parse_runs_from<R: std::io::Read>(
+    reader: R,
+    params: &[String],
+    what: &Path,
+) -> Result<Vec<RunRow>> {
     let bad = |m: String| Error::io(what, m);
-    let mut rd = csv::ReaderBuilder::new().from_reader(bytes);
+    let mut rd = csv::ReaderBuilder::new().from_reader(reader);
     let header: Vec<String> = rd
         .headers()
         .map_err(|e| Error::csv(what, e))?
@@ -136,6 +147,15 @@ pub fn parse_runs_csv(bytes: &[u8], params: &[String], what: &Path) -> Result<Ve
                 printable(cell)
             ))
         };
+        if rows.len() == rows.capacity() {
+            let more = rows.capacity().clamp(1024, 1 << 20);
+            rows.try_reserve(more).map_err(|_| {
+                bad(format!(
+                    "not enough memory to hold its rows ({} read so far)",
+                    rows.len()
+                ))
+            })?;
+        }
         rows.push(RunRow {
             sample,
             controller: rec[1].parse().map_err(|_| field("controller", &rec[1]))?,
