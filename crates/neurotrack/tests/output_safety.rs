@@ -481,8 +481,14 @@ fn messages_never_echo_control_characters() {
     // merge: a sweep.json that is not JSON, a runs.csv with control characters in its header.
     let dir = tempfile::tempdir().unwrap();
     let shard = dir.path().join("s0");
-    std::fs::create_dir(&shard).unwrap();
-    std::fs::write(shard.join("sweep.json"), "{\"format\u{1b}[31m\0\": 1,,}").unwrap();
+    // As a verified set, so that merge parses it (an unverified folder is refused first).
+    let set_dir = OutputDir::prepare(&shard, Command::Sweep, true).unwrap();
+    let mut set = set_dir.set();
+    set.write("sweep.json", "{\"format\u{1b}[31m\0\": 1,,}".as_bytes())
+        .unwrap();
+    set.write("runs.csv", b"").unwrap();
+    set.commit().unwrap();
+    drop(set_dir);
     errors.push(
         neurotrack::sweep::merge(std::slice::from_ref(&shard), &dir.path().join("o")).unwrap_err(),
     );

@@ -4,6 +4,18 @@
 use neurotrack::sweep::SweepSpec;
 use std::path::Path;
 
+/// Write `files` into `dir` as one output set of `sweep` (with a manifest that verifies), so that
+/// `merge` reads their contents instead of refusing an unverified folder.
+fn write_shard(dir: &Path, files: &[(&str, &[u8])]) {
+    let out = neurotrack::output::OutputDir::prepare(dir, neurotrack::output::Command::Sweep, true)
+        .unwrap();
+    let mut set = out.set();
+    for (name, bytes) in files {
+        set.write(name, bytes).unwrap();
+    }
+    set.commit().unwrap();
+}
+
 const SWEEP: &str = r#"
 name = "res"
 base = "paper"
@@ -115,11 +127,15 @@ fn merge_checks_claimed_counts_against_the_files() {
     ];
     for (ptr, v) in cases {
         let bad = dir.path().join(format!("bad{}", ptr.replace('/', "_")));
-        std::fs::create_dir(&bad).unwrap();
-        std::fs::copy(shard.join("runs.csv"), bad.join("runs.csv")).unwrap();
         let mut j = json.clone();
         *j.pointer_mut(ptr).unwrap() = v;
-        std::fs::write(bad.join("sweep.json"), serde_json::to_vec(&j).unwrap()).unwrap();
+        write_shard(
+            &bad,
+            &[
+                ("runs.csv", &std::fs::read(shard.join("runs.csv")).unwrap()),
+                ("sweep.json", &serde_json::to_vec(&j).unwrap()),
+            ],
+        );
         let out = dir.path().join(format!("out{}", ptr.replace('/', "_")));
         let r =
             std::panic::catch_unwind(|| neurotrack::sweep::merge(std::slice::from_ref(&bad), &out));

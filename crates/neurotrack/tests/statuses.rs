@@ -3,6 +3,19 @@
 
 use neurotrack::scenario::Scenario;
 use neurotrack::{run, RunOptions};
+use std::path::Path;
+
+/// Write `files` into `dir` as one output set of `sweep` (with a manifest that verifies), so that
+/// `merge` reads their contents instead of refusing an unverified folder.
+fn write_shard(dir: &Path, files: &[(&str, &[u8])]) {
+    let out = neurotrack::output::OutputDir::prepare(dir, neurotrack::output::Command::Sweep, true)
+        .unwrap();
+    let mut set = out.set();
+    for (name, bytes) in files {
+        set.write(name, bytes).unwrap();
+    }
+    set.commit().unwrap();
+}
 use neurotrack::{ControllerKind, RunStatus};
 
 fn scenario(over: &str) -> Scenario {
@@ -122,11 +135,18 @@ params = { "initial_pose.x" = { uniform = [1.0, 1.02] } }
         let mut bad_row = row.clone();
         bad_row[col(field)] = value;
         let bad = dir.path().join(format!("bad{k}"));
-        std::fs::create_dir(&bad).unwrap();
-        std::fs::copy(shard.join("sweep.json"), bad.join("sweep.json")).unwrap();
         let mut lines: Vec<String> = csv.lines().map(String::from).collect();
         lines[1] = bad_row.join(",");
-        std::fs::write(bad.join("runs.csv"), lines.join("\n") + "\n").unwrap();
+        write_shard(
+            &bad,
+            &[
+                (
+                    "sweep.json",
+                    &std::fs::read(shard.join("sweep.json")).unwrap(),
+                ),
+                ("runs.csv", (lines.join("\n") + "\n").as_bytes()),
+            ],
+        );
         let out = dir.path().join(format!("out{k}"));
         let e = neurotrack::sweep::merge(std::slice::from_ref(&bad), &out).unwrap_err();
         let msg = e.to_string();
