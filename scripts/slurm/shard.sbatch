@@ -18,6 +18,7 @@
 # The binary is $NEUROTRACK if set (scripts/slurm/submit.sh sets it to an absolute path),
 # otherwise `neurotrack` from PATH; sbatch passes the submitting shell's environment on.
 set -euo pipefail
+unset CDPATH
 
 if [ $# -ne 3 ]; then
   echo "usage: sbatch --array=0-\$((N-1)) $0 SWEEP.toml OUT N" >&2
@@ -26,8 +27,10 @@ fi
 config=$1
 out=$2
 n=$3
-if ! [[ $n =~ ^[1-9][0-9]*$ ]]; then
-  echo "error: N must be a positive integer, not '$n'" >&2
+# N as neurotrack merge accepts it (at most 100000 shards); the digits are checked before any
+# arithmetic, so a huge N cannot overflow it.
+if ! [[ $n =~ ^[1-9][0-9]{0,5}$ ]] || [ "$n" -gt 100000 ]; then
+  echo "error: N must be an integer from 1 to 100000, not '$n'" >&2
   exit 2
 fi
 if [ -z "${SLURM_ARRAY_TASK_ID:-}" ]; then
@@ -35,6 +38,12 @@ if [ -z "${SLURM_ARRAY_TASK_ID:-}" ]; then
   exit 2
 fi
 i=$SLURM_ARRAY_TASK_ID
+# The index becomes part of folder names that are removed and replaced below: only a plain
+# integer in 0..N-1 (no sign, no leading zero, no path) is accepted.
+if ! [[ $i =~ ^(0|[1-9][0-9]{0,5})$ ]] || [ "$i" -ge "$n" ]; then
+  echo "error: SLURM_ARRAY_TASK_ID must be an integer from 0 to $((n - 1)) (the shard index), not '$(printf '%q' "$i" | cut -c1-80)'" >&2
+  exit 2
+fi
 bin=${NEUROTRACK:-neurotrack}
 final=$out/shard-$i-of-$n
 partial=$out/.shard-$i-of-$n.partial

@@ -13,6 +13,8 @@
 # repository; it is passed to the jobs as an absolute path.
 # Prints the two job ids, one line each: "shards: job ID ..." and "merge: job ID ...".
 set -euo pipefail
+# A relative `cd` below must mean the current folder, never one found through CDPATH.
+unset CDPATH
 
 usage() {
   echo "usage: $0 [--array LIST] SWEEP.toml OUT N [SBATCH_OPTION...]" >&2
@@ -31,10 +33,24 @@ n=$3
 shift 3
 here=$(cd "$(dirname "$0")" && pwd)
 
-if ! [[ $n =~ ^[1-9][0-9]*$ ]]; then
-  echo "error: N must be a positive integer, not '$n'" >&2
+if ! [[ $n =~ ^[1-9][0-9]{0,5}$ ]] || [ "$n" -gt 100000 ]; then
+  echo "error: N must be an integer from 1 to 100000, not '$n'" >&2
   exit 2
 fi
+# sbatch's --output treats a backslash as "no replacement at all", so the logs' %a/%j would stay.
+case $out in
+  *\\*)
+    echo "error: OUT must not contain a backslash (sbatch gives it a meaning in --output): '$out'" >&2
+    exit 2
+    ;;
+esac
+# An absolute path, so that `cd` never takes OUT for an option or `-` (the previous folder).
+abs() {
+  case $1 in
+    /*) printf '%s\n' "$1" ;;
+    *) printf '%s/%s\n' "$PWD" "$1" ;;
+  esac
+}
 if [ ! -f "$config" ]; then
   echo "error: sweep file $config does not exist" >&2
   exit 2
@@ -62,15 +78,18 @@ if [ -z "$bin" ] || [ ! -x "$bin" ]; then
 fi
 NEUROTRACK=$(cd "$(dirname "$bin")" && pwd)/$(basename "$bin")
 export NEUROTRACK
-config=$(cd "$(dirname "$config")" && pwd)/$(basename "$config")
+config=$(cd -- "$(dirname -- "$(abs "$config")")" && pwd)/$(basename -- "$config")
+out=$(abs "$out")
 mkdir -p -- "$out/logs"
-out=$(cd "$out" && pwd)
+out=$(cd -- "$out" && pwd)
+# sbatch expands %-patterns in --output: a literal % of OUT is written %%.
+logs=${out//%/%%}/logs
 
-shards=$(sbatch --parsable --array="$array" --output="$out/logs/shard-%a-job%A.out" "$@" \
+shards=$(sbatch --parsable --array="$array" --output="$logs/shard-%a-job%A.out" "$@" \
   "$here/shard.sbatch" "$config" "$out" "$n")
 shards=${shards%%;*}
 merge=$(sbatch --parsable --dependency="afterok:$shards" --kill-on-invalid-dep=yes \
-  --output="$out/logs/merge-job%j.out" "$@" "$here/merge.sbatch" "$out" "$n")
+  --output="$logs/merge-job%j.out" "$@" "$here/merge.sbatch" "$out" "$n")
 merge=${merge%%;*}
 echo "shards: job $shards, array $array of 0-$((n - 1)) -> $out/shard-I-of-$n/ (logs in $out/logs/)"
 echo "merge: job $merge, runs after job $shards succeeds -> $out/merged/"
