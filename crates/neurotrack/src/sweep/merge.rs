@@ -459,7 +459,7 @@ mod tests {
         assert!(e.to_string().contains("longer than"), "{e}");
         // A line feed inside quotes does not end the record.
         let mut quoted = b"\"".to_vec();
-        quoted.extend(std::iter::repeat_n(b"\n"[0], cap + 1));
+        quoted.extend(std::iter::repeat_n(b'\n', cap + 1));
         assert!(RecordCap::new(&quoted[..])
             .read_to_end(&mut Vec::new())
             .is_err());
