@@ -137,15 +137,12 @@ def test_sweep_equals_the_cli(cli, tmp_path):
     for k, col in res.runs["metrics"].items():
         assert [repr(float(x)) for x in one.runs["metrics"][k]] == [repr(float(x)) for x in col], k
     assert res.summary_md == (out / "summary.md").read_text()
-    # Vectorised math: the CLI's summary, recorded as such where it ran (an x86-64-v3 CPU).
+    # --lane-math vector has no effect: the same summary as the default, in the CLI and here.
     proc = run_cli(cli, "sweep", "--config", str(f), "--out", str(tmp_path / "v"), "--lane-math", "vector")
     assert proc.returncode == 0, proc.stderr
     vec = nt.sweep(nt.SweepSpec.from_file(f), jobs=2, lane_math="vector")
-    assert vec.summary == json.loads((tmp_path / "v" / "summary.json").read_text())
-    if "lanes" in vec.summary:
-        assert vec.summary["lanes"] == {"math": "vector", "kernel": "x86-64-v3-vector"}
-    else:
-        assert vec.summary == want
+    assert vec.summary == json.loads((tmp_path / "v" / "summary.json").read_text()) == want
+    assert "lanes" not in vec.summary
     with open(out / "runs.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
     assert len(res) == len(rows) == 10

@@ -301,12 +301,10 @@ def sweep(
         jobs: worker threads (default: all cores). At most the number of runs of the shard and
             4 per available core: a larger value is lowered to that, with a RuntimeWarning.
         shard: only shard ``i`` of ``N`` (0-based): ``"i/N"`` or ``(i, N)``.
-        lanes: runs stepped at once per thread, ``4`` (SIMD lanes, the default) or ``1``, as
-            ``--lanes``; the results are the same bit for bit.
-        lane_math: the lanes' exp, sin and cos, as ``--lane-math``: ``"exact"`` (the default,
-            libm lane by lane: bit for bit the scalar runs) or ``"vector"`` (vectorised, on the
-            x86-64-v3 kernel where the CPU has AVX2 and FMA: faster, about 1 ulp off libm, so no
-            longer bit for bit; then ``summary["lanes"]`` says so).
+        lanes: runs stepped at once per thread, ``4`` (SIMD lanes, the default: four a batch,
+            eight on AVX-512) or ``1``, as ``--lanes``; the results are the same bit for bit.
+        lane_math: ``"exact"`` or ``"vector"``, as ``--lane-math``: accepted and without
+            effect (both give the same bits).
 
     The GIL is released; Ctrl-C cancels between chunks of about ``2 * jobs`` samples.
     The rows and summary are the same as the CLI's runs.csv and summary.json.
