@@ -25,7 +25,13 @@
 //! numeric components index arrays (`disturbance.d1.sines.0.amp`). Setting a value replaces it;
 //! missing table keys are created, array indices out of range are an error. Every path is tried
 //! on the base scenario when the sweep file is loaded, so a misspelt path is a configuration
-//! error, not a thousand failed runs.
+//! error, not a thousand failed runs. A path has at most [`MAX_PATH_COMPONENTS`] components and
+//! [`MAX_PATH_BYTES`] bytes; a longer one is refused before the base scenario is read.
+//!
+//! Every value a sample can take is finite, as a configured value must be: a grid or `choice`
+//! lists finite numbers, `uniform = [lo, hi]` needs a finite width `hi - lo` and
+//! `normal = [mean, std]` a finite `|mean| + NORMAL_Z_MAX std` ([`NORMAL_Z_MAX`] bounds the
+//! normal draws), so that no draw overflows to inf.
 //!
 //! # Samples
 //!
@@ -89,7 +95,10 @@ pub use merge::{
     merge, merge_into, outcome_from_rows, write_outputs, write_outputs_into, LaneRecord, ShardInfo,
     SweepJson, SweepMeta, SWEEP_JSON_FORMAT,
 };
-pub use params::{set_path, Distribution, ParamValue, DISTRIBUTIONS};
+pub use params::{
+    check_path, set_path, Distribution, ParamValue, DISTRIBUTIONS, MAX_PATH_BYTES,
+    MAX_PATH_COMPONENTS, NORMAL_Z_MAX,
+};
 pub use run::{run_sweep, SweepOptions, SweepOutcome};
 pub use runs::{parse_runs_csv, runs_csv, runs_csv_header, RunRow, METRICS};
 pub use shard::{parse_shard, shard_from_env};

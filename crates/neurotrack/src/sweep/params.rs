@@ -87,6 +87,39 @@ pub enum Distribution {
 /// The distribution kinds a sweep file may name.
 pub const DISTRIBUTIONS: &[&str] = &["uniform", "normal", "choice"];
 
+/// The most components of a parameter path (the deepest path of a scenario,
+/// `controllers.dnn_ism.dnn.sigma1.c.0.1`, has 7).
+pub const MAX_PATH_COMPONENTS: usize = 16;
+
+/// The longest parameter path, bytes.
+pub const MAX_PATH_BYTES: usize = 256;
+
+/// The largest `|z|` of a standard normal draw of [`Distribution::draw`]: Box-Muller with
+/// `u1 = 1 - u`, `u` a 53-bit uniform in `[0, 1)`, gives `|z| <= sqrt(-2 ln 2^-53) =
+/// sqrt(106 ln 2) = 8.5717...`; rounded up.
+pub const NORMAL_Z_MAX: f64 = 8.6;
+
+/// `Err` (a message naming the rule and the path's size) unless `path` has at most
+/// [`MAX_PATH_BYTES`] bytes and [`MAX_PATH_COMPONENTS`] components; O(length), before any edit.
+pub fn check_path(path: &str) -> std::result::Result<(), String> {
+    let components = path.bytes().filter(|b| *b == b'.').count() + 1;
+    if path.len() > MAX_PATH_BYTES || components > MAX_PATH_COMPONENTS {
+        return Err(format!(
+            "a parameter path has at most {MAX_PATH_COMPONENTS} components and {MAX_PATH_BYTES} bytes; this one has {components} components and {} bytes",
+            path.len()
+        ));
+    }
+    Ok(())
+}
+
+/// A path shortened for a field name: at most 64 characters, then `...`.
+pub(super) fn short_path(path: &str) -> String {
+    match path.char_indices().nth(64) {
+        Some((i, _)) => format!("{}...", &path[..i]),
+        None => path.to_string(),
+    }
+}
+
 impl Distribution {
     pub(super) fn parse(field: &str, v: &toml::Value) -> Result<Self> {
         let known = DISTRIBUTIONS.join(", ");
@@ -118,12 +151,27 @@ impl Distribution {
                 if !(lo <= hi) {
                     return Err(cfg_err(field, "uniform needs [lo, hi] with lo <= hi"));
                 }
+                // Every draw lo + (hi - lo) u, u in [0, 1), is then finite, as a configured
+                // value must be.
+                if !(hi - lo).is_finite() {
+                    return Err(cfg_err(
+                        field,
+                        format!("uniform needs [lo, hi] with a finite width hi - lo (got [{lo:e}, {hi:e}]): a draw would overflow to inf"),
+                    ));
+                }
                 Ok(Distribution::Uniform { lo, hi })
             }
             "normal" => {
                 let (mean, std) = pair("mean, std")?;
                 if !(std >= 0.0) {
                     return Err(cfg_err(field, "normal needs [mean, std] with std >= 0"));
+                }
+                // Every draw mean + std z has |z| <= NORMAL_Z_MAX: it is then finite.
+                if !(mean.abs() + NORMAL_Z_MAX * std).is_finite() {
+                    return Err(cfg_err(
+                        field,
+                        format!("normal needs [mean, std] with |mean| + {NORMAL_Z_MAX} std finite (got [{mean:e}, {std:e}]): a draw would overflow to inf"),
+                    ));
                 }
                 Ok(Distribution::Normal { mean, std })
             }
@@ -178,12 +226,14 @@ impl Distribution {
 }
 
 /// Set `path` (dotted, numeric components index arrays) in `table` to `value`. Missing table keys
-/// are created; array indices must exist.
+/// are created; array indices must exist. A path longer than [`MAX_PATH_BYTES`] or with more
+/// than [`MAX_PATH_COMPONENTS`] components is refused before any edit ([`check_path`]).
 pub fn set_path(
     table: &mut toml::Table,
     path: &str,
     value: toml::Value,
 ) -> std::result::Result<(), String> {
+    check_path(path)?;
     let parts: Vec<&str> = path.split('.').collect();
     if parts.iter().any(|p| p.is_empty()) {
         return Err(format!("`{path}` has an empty component"));
@@ -204,7 +254,7 @@ pub fn set_path(
     }
     for (k, part) in parts.iter().enumerate().skip(1) {
         let last = k + 1 == parts.len();
-        let prefix = parts[..k].join(".");
+        let prefix = || parts[..k].join(".");
         cur = match cur {
             toml::Value::Table(t) => {
                 if last {
@@ -216,11 +266,14 @@ pub fn set_path(
             }
             toml::Value::Array(a) => {
                 let len = a.len();
-                let i: usize = part
-                    .parse()
-                    .map_err(|_| format!("`{prefix}` is an array: `{part}` must be an index"))?;
+                let i: usize = part.parse().map_err(|_| {
+                    format!("`{}` is an array: `{part}` must be an index", prefix())
+                })?;
                 let slot = a.get_mut(i).ok_or_else(|| {
-                    format!("`{prefix}` has {len} entries: index {i} is out of range")
+                    format!(
+                        "`{}` has {len} entries: index {i} is out of range",
+                        prefix()
+                    )
                 })?;
                 if last {
                     *slot = value;
@@ -228,7 +281,7 @@ pub fn set_path(
                 }
                 slot
             }
-            _ => return Err(format!("`{prefix}` is a value, not a table or array")),
+            _ => return Err(format!("`{}` is a value, not a table or array", prefix())),
         };
     }
     unreachable!("the last component returns")

@@ -2,7 +2,7 @@
 
 use super::cfg_err;
 use super::merge::{SweepMeta, SWEEP_JSON_FORMAT};
-use super::params::{set_path, Distribution, ParamValue};
+use super::params::{check_path, set_path, short_path, Distribution, ParamValue};
 use crate::controllers::ControllerKind;
 use crate::error::{Error, Result};
 use crate::scenario::Scenario;
@@ -109,6 +109,24 @@ impl SweepSpec {
     pub fn from_sweep_file(file: SweepFile, base_dir: &Path) -> Result<Self> {
         // The name makes the default output folder `out/<name>`: never a path.
         crate::output::validate_name("name", &file.name)?;
+        // Every parameter path within the caps on its length and components, before the base
+        // scenario is read and before any path is tried on it.
+        let paths = [
+            (
+                "grid",
+                file.grid.as_ref().map(|g| g.keys().collect::<Vec<_>>()),
+            ),
+            (
+                "monte_carlo.params",
+                file.monte_carlo.as_ref().map(|m| m.params.keys().collect()),
+            ),
+        ];
+        for (section, keys) in paths {
+            for path in keys.into_iter().flatten() {
+                check_path(path)
+                    .map_err(|m| cfg_err(format!("{section}.\"{}\"", short_path(path)), m))?;
+            }
+        }
         let (text, what): (String, String) = match (&file.base, &file.scenario) {
             (Some(b), None) => (crate::scenario::preset_text(b)?.to_string(), b.clone()),
             (None, Some(s)) => {
