@@ -209,6 +209,9 @@ pub fn build<V: WithController>(
         ControllerKind::Fosm => {
             let table = kind.section();
             c.fosm.validate(scn.dt).map_err(|e| param_error(table, e))?;
+            let f = &c.fosm;
+            check_gains(table, &[("k1", f.k1), ("k2", f.k2), ("beta", f.beta)])?;
+            check_gains(table, &[("eps", f.eps)])?;
             (v.with(kind, c.fosm), Vec::new())
         }
         ControllerKind::ApproxLin => {
@@ -218,6 +221,14 @@ pub fn build<V: WithController>(
                 ApproxLinGains::Constant { .. } => "approx_lin.gains.constant",
             };
             p.validate().map_err(|e| param_error(table, e))?;
+            match p.gains {
+                ApproxLinGains::Scheduled { zeta, a } => {
+                    check_gains(table, &[("zeta", zeta), ("a", a)])?
+                }
+                ApproxLinGains::Constant { kx, ky, ktheta } => {
+                    check_gains(table, &[("kx", kx), ("ky", ky), ("ktheta", ktheta)])?
+                }
+            }
             let (_, _, omega_max) = checked.ref_bounds();
             p.validate_for_reference(omega_max).map_err(|e| {
                 let rule = format!("{}; here max |omega_d| = {omega_max:.4} rad/s", e.rule);
@@ -226,6 +237,53 @@ pub fn build<V: WithController>(
             (v.with(kind, p), Vec::new())
         }
     })
+}
+
+/// The smallest gain of the baseline laws accepted (every gain of `c30`, `kanayama`,
+/// `super_twisting` (but `k_lin`, which may be 0), `fosm` and `approx_lin`, and the schedule's
+/// `zeta`, the FOSM's `beta` and `eps`): a gain of `1e-3` acting on an error of 1 gives a rate
+/// of `1e-3` per second, so below it the law does not act within any horizon the scenarios
+/// run (1e-308 is refused, not run as a controller that does nothing).
+pub const MIN_GAIN: f64 = 1e-3;
+
+/// The largest gain of the baseline laws accepted
+/// ([`MAX_PARAMETER_MAGNITUDE`](crate::limits::MAX_PARAMETER_MAGNITUDE)): above it the first
+/// steps overflow or the discrete loop is unstable at any `dt` the step cap allows.
+pub const MAX_GAIN: f64 = crate::limits::MAX_PARAMETER_MAGNITUDE;
+
+/// `Err` naming `controllers.<table>.<field>` unless every gain is in
+/// `[MIN_GAIN, MAX_GAIN]` ([`MIN_GAIN`], [`MAX_GAIN`]).
+pub(crate) fn check_gains(table: &str, gains: &[(&str, f64)]) -> Result<()> {
+    for (field, g) in gains {
+        if !(MIN_GAIN..=MAX_GAIN).contains(g) {
+            return Err(Error::config(
+                format!("controllers.{table}.{field}"),
+                format!("must be in [{MIN_GAIN:e}, {MAX_GAIN:e}] (a meaningful gain; got {g:e})"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The meaningful range of the gains of the laws whose rules depend on nothing else: `c30`,
+/// `kanayama`, `super_twisting` ([`check_gains`]; `k_lin` is 0 or in the range).
+pub(crate) fn check_gain_ranges(c: &crate::scenario::ControllersCfg) -> Result<()> {
+    let m = &c.c30;
+    check_gains("c30", &[("kx", m.kx), ("ky", m.ky), ("ktheta", m.ktheta)])?;
+    let k = &c.kanayama;
+    check_gains(
+        "kanayama",
+        &[("kx", k.kx), ("ky", k.ky), ("ktheta", k.ktheta)],
+    )?;
+    let s = &c.super_twisting;
+    check_gains(
+        "super_twisting",
+        &[("k1", s.k1), ("k2", s.k2), ("k3", s.k3)],
+    )?;
+    if s.k_lin != 0.0 {
+        check_gains("super_twisting", &[("k_lin", s.k_lin)])?;
+    }
+    Ok(())
 }
 
 /// A core parameter error as a scenario error naming `controllers.<table>.<field>` and the rule.

@@ -262,27 +262,81 @@ pub struct NoiseCfg {
 
 /// Parameters of all controllers: one section per parameter set (the core's own types where the
 /// TOML shape is the law's parameters).
+///
+/// Every section is read over its defaults (container level): the keys a file (or a sweep path)
+/// gives replace the default's, the others keep their defaults, so `[controllers.kanayama]
+/// kx = 5.0` alone is a complete section. A nested table merges key by key too, except one
+/// naming other keys only, which replaces it (`approx_lin.gains.constant` instead of the
+/// default `approx_lin.gains.scheduled`).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ControllersCfg {
     /// Controller (30).
-    #[serde(default = "Maghenem::paper")]
+    #[serde(default = "Maghenem::paper", deserialize_with = "c30_over_paper")]
     pub c30: Maghenem,
     /// The DNN + ISM controller (and its variants `ism`, `dnn-ism-bl`).
     #[serde(default)]
     pub dnn_ism: DnnIsmCfg,
     /// Kanayama's law.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "over_default")]
     pub kanayama: Kanayama,
     /// Super-twisting.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "over_default")]
     pub super_twisting: SuperTwisting,
     /// First-order sliding mode (validated when built: its rule depends on `dt`).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "over_default")]
     pub fosm: Fosm,
     /// Approximate linearisation (validated when built: its rule depends on the reference).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "over_default")]
     pub approx_lin: ApproxLin,
+}
+
+/// A section read over `default`: see [`ControllersCfg`].
+fn over<'de, D, T>(d: D, default: T) -> std::result::Result<T, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Serialize + serde::de::DeserializeOwned,
+{
+    use serde::de::Error as _;
+    let given = toml::Value::deserialize(d)?;
+    let mut full = toml::Value::try_from(default).map_err(D::Error::custom)?;
+    match (&mut full, given) {
+        (toml::Value::Table(base), toml::Value::Table(over)) => merge_section(base, over),
+        (_, other) => full = other,
+    }
+    full.try_into().map_err(D::Error::custom)
+}
+
+/// Merge `over` into `base` key by key; a nested table sharing no key with the base's replaces
+/// it (another variant of an enum), others merge.
+fn merge_section(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o))
+                if o.is_empty() || o.keys().any(|key| b.contains_key(key)) =>
+            {
+                merge_section(b, o)
+            }
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+fn over_default<'de, D, T>(d: D) -> std::result::Result<T, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Default + Serialize + serde::de::DeserializeOwned,
+{
+    over(d, T::default())
+}
+
+fn c30_over_paper<'de, D>(d: D) -> std::result::Result<Maghenem, D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    over(d, Maghenem::paper())
 }
 
 impl Default for ControllersCfg {
@@ -327,6 +381,6 @@ impl ControllersCfg {
             ControllerKind::SuperTwisting,
             self.super_twisting.validate(),
         )?;
-        Ok(())
+        crate::controllers::check_gain_ranges(self)
     }
 }

@@ -188,6 +188,15 @@ impl Scenario {
             if !(s.omega_max > 0.0) {
                 return Err(err("saturation.omega_max", "must be > 0"));
             }
+            // The robot moves at (1 + d2) |v| <= (1 + max d2) v_max: below the reference's
+            // slowest speed it falls behind everywhere, and no controller can track.
+            let top = (1.0 + d_bounds[1].1) * s.v_max;
+            if !(top >= vmin) {
+                return Err(err(
+                    "saturation.v_max",
+                    format!("the robot's top speed (1 + max d2) v_max = {top:.4e} m/s is below the reference's slowest speed v_min = {vmin:.4} m/s: it falls behind everywhere and no controller can track"),
+                ));
+            }
         }
         if let Some(n) = self.noise {
             if n.std.iter().any(|s| !(*s >= 0.0)) {
