@@ -1,6 +1,6 @@
 //! Fuzz the scenario pipeline: TOML text -> `Scenario` -> `check()` -> a short run of every
 //! controller. The contract: no panic, no hang, every problem is an `Err`, and every run ends with
-//! status `ok`, `barrier_violated` or `diverged`.
+//! status `ok`, `not_tracking`, `barrier_violated` or `diverged`.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -31,7 +31,10 @@ fuzz_target!(|data: &[u8]| {
             assert!(
                 matches!(
                     run.status,
-                    RunStatus::Ok | RunStatus::BarrierViolated | RunStatus::Diverged
+                    RunStatus::Ok
+                        | RunStatus::NotTracking
+                        | RunStatus::BarrierViolated
+                        | RunStatus::Diverged
                 ),
                 "controller {name}: unexpected status {:?}",
                 run.status

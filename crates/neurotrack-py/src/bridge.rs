@@ -238,6 +238,12 @@ impl SeriesSink for Columns {
             col.reserve_exact(rows);
         }
     }
+    fn try_reserve(&mut self, rows: usize) -> Result<(), std::collections::TryReserveError> {
+        for col in &mut self.0 {
+            col.try_reserve_exact(rows)?;
+        }
+        Ok(())
+    }
     fn push(&mut self, row: &Row) {
         for (col, v) in self.0.iter_mut().zip(as_array(row)) {
             col.push(*v);

@@ -11,6 +11,7 @@ use neurotrack_core::prelude::*;
 use neurotrack_core::StepRecord;
 use neurotrack_core::{Metrics, MetricsAccumulator};
 use serde::Serialize;
+use std::collections::TryReserveError;
 
 /// One row of `timeseries.csv`.
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
@@ -344,8 +345,17 @@ pub fn run(scn: &Scenario, controller: ControllerKind, opts: RunOptions) -> Resu
 /// own layout (e.g. one contiguous column per CSV column) instead of [`RunResult::series`].
 pub trait SeriesSink {
     /// Called once, before the first row, with the number of rows of a run that reaches its
-    /// horizon (a stopped run records fewer).
+    /// horizon (a stopped run records fewer), when [`Self::try_reserve`] is not overridden.
     fn reserve(&mut self, rows: usize);
+    /// Called once, before the first row, with the number of rows of a run that reaches its
+    /// horizon: reserve them, or fail (the run is then refused with a configuration error on
+    /// `duration`, before any step). The default calls [`Self::reserve`]; a sink that reserves
+    /// memory up front should override it with fallible allocation (`Vec::try_reserve_exact`),
+    /// so that a reservation the system cannot give is an error, not an abort.
+    fn try_reserve(&mut self, rows: usize) -> std::result::Result<(), TryReserveError> {
+        self.reserve(rows);
+        Ok(())
+    }
     /// One recorded row, in time order.
     fn push(&mut self, row: &Row);
 }
@@ -354,6 +364,9 @@ pub trait SeriesSink {
 impl SeriesSink for Vec<Row> {
     fn reserve(&mut self, rows: usize) {
         self.reserve_exact(rows);
+    }
+    fn try_reserve(&mut self, rows: usize) -> std::result::Result<(), TryReserveError> {
+        self.try_reserve_exact(rows)
     }
     fn push(&mut self, row: &Row) {
         Vec::push(self, *row);
@@ -476,6 +489,57 @@ impl RunGrid {
     }
 }
 
+/// The diagnosis of a [`RunStatus::NotTracking`] run: its errors against the rule.
+pub(crate) fn not_tracking_message(m: &MetricsJson, scn: &Scenario) -> String {
+    format!(
+        "the error never came down: rms_e = {:.4} over the window is at least max(|e(0)| = {:.4}, {}) (README, Statuses)",
+        m.rms_e.unwrap_or(f64::NAN),
+        scn.initial_error().norm(),
+        RunStatus::TRACKING_FLOOR
+    )
+}
+
+/// The not-tracking rule of [`simulate`] applied to a run stepped elsewhere (a sweep's lanes):
+/// its status and message from its metrics in `sweep::METRICS` order, as a scalar run's.
+pub(crate) fn with_tracking_rule(
+    status: RunStatus,
+    metrics: &[Option<f64>; 8],
+    message: Option<String>,
+    scn: &Scenario,
+) -> (RunStatus, Option<String>) {
+    let m = MetricsJson {
+        rms_e: metrics[0],
+        max_e: metrics[1],
+        iae: metrics[2],
+        ise: metrics[3],
+        itae: metrics[4],
+        effort: metrics[5],
+        tv_omega_per_s: metrics[6],
+        final_e: metrics[7],
+    };
+    let e0 = scn.initial_error().norm();
+    match status.tracking_rule(m.rms_e, e0) {
+        RunStatus::NotTracking => (RunStatus::NotTracking, Some(not_tracking_message(&m, scn))),
+        s => (s, message),
+    }
+}
+
+/// Reserve the `n_steps + 1` rows of a run in `sink`, fallibly: a reservation the system refuses
+/// (e.g. under `ulimit -v`) is a configuration error on `duration` naming the rows and the
+/// memory, not an abort.
+fn reserve_series(sink: &mut dyn SeriesSink, n_steps: u64) -> Result<()> {
+    let rows = n_steps.saturating_add(1);
+    let gb = rows as f64 * std::mem::size_of::<Row>() as f64 / 1e9;
+    let refuse = |why: String| {
+        Error::config(
+            "duration",
+            format!("the series of {rows} rows (about {gb:.2} GB) cannot be kept in memory: {why}; shorten the duration or raise dt"),
+        )
+    };
+    let n = usize::try_from(rows).map_err(|_| refuse("the count does not fit an index".into()))?;
+    sink.try_reserve(n).map_err(|e| refuse(e.to_string()))
+}
+
 /// [`simulate`] with the rows, if kept, going to `sink` (one dynamic call per row).
 fn simulate_into<C: Controller + Reporting>(
     scn: &Scenario,
@@ -520,11 +584,11 @@ fn simulate_into<C: Controller + Reporting>(
     };
     // The divergence rule: |e| > 5 (diagonal of the reference's bounding box + |e(0)|); the
     // bound is set once |e(0)| is known (the first sample cannot exceed it).
+    if let Some(sink) = sink.as_deref_mut() {
+        reserve_series(sink, n_steps)?;
+    }
     let bbox_step = (t_end / MAX_BBOX_SAMPLES).max(scn.dt);
     let bbox = neurotrack_core::reference_bbox_diagonal(&sim.path, t_end, bbox_step);
-    if let Some(sink) = sink.as_deref_mut() {
-        sink.reserve(n_steps as usize + 1);
-    }
     let mut acc = MetricsAccumulator::new(window_start);
     let mut diag = DiagAccumulator::new();
     progress.start(n_steps, &format!("{} / {kind}", scn.name));
@@ -570,6 +634,12 @@ fn simulate_into<C: Controller + Reporting>(
         result.last_state = Some([p.x, p.y, p.theta]);
     }
     result.metrics = acc.finish().into();
+    result.status = result
+        .status
+        .tracking_rule(result.metrics.rms_e, scn.initial_error().norm());
+    if result.status == RunStatus::NotTracking {
+        result.message = Some(not_tracking_message(&result.metrics, scn));
+    }
     if let Some(bound) = bound {
         let violated_at = match fault.map(|f| f.reason) {
             Some(neurotrack_core::StopReason::Controller(Fault::BarrierViolated(_))) => {

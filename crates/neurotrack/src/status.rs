@@ -15,7 +15,10 @@ pub enum RunStatus {
     Diverged,
     /// (Sweeps) the sample's scenario or the controller's parameters break a rule.
     Invalid,
-    /// The whole horizon was simulated.
+    /// The whole horizon was simulated, but the controller never tracked the reference: see
+    /// [`RunStatus::tracking_rule`] for the rule.
+    NotTracking,
+    /// The whole horizon was simulated (and the run tracked: not [`RunStatus::NotTracking`]).
     Ok,
     /// (Sweeps) the run panicked; the message says where.
     Panicked,
@@ -23,10 +26,11 @@ pub enum RunStatus {
 
 impl RunStatus {
     /// Every status.
-    pub const ALL: [RunStatus; 5] = [
+    pub const ALL: [RunStatus; 6] = [
         RunStatus::BarrierViolated,
         RunStatus::Diverged,
         RunStatus::Invalid,
+        RunStatus::NotTracking,
         RunStatus::Ok,
         RunStatus::Panicked,
     ];
@@ -38,6 +42,7 @@ impl RunStatus {
             RunStatus::BarrierViolated => "barrier_violated",
             RunStatus::Diverged => "diverged",
             RunStatus::Invalid => "invalid",
+            RunStatus::NotTracking => "not_tracking",
             RunStatus::Panicked => "panicked",
         }
     }
@@ -45,6 +50,26 @@ impl RunStatus {
     /// `true` for [`RunStatus::Ok`].
     pub const fn is_ok(self) -> bool {
         matches!(self, RunStatus::Ok)
+    }
+
+    /// The error level below which the not-tracking rule never fires (the units of `|e|`, whose
+    /// components are m and rad; three times the largest RMS error of a tracking run of the
+    /// presets, 0.08): see [`RunStatus::tracking_rule`].
+    pub const TRACKING_FLOOR: f64 = 0.25;
+
+    /// The status of a run that reached its horizon, from its metrics and its initial error:
+    /// [`RunStatus::NotTracking`] when the error never came down, i.e. the RMS of `|e|` over
+    /// the metrics window (`rms_e`) is at least `max(|e(0)|, TRACKING_FLOOR)`
+    /// ([`RunStatus::TRACKING_FLOOR`]); else `self`. Any other status, and a run without a
+    /// metrics window, stay as they are. `e0` is `|e(0)|` of the scenario (the true pose, not a
+    /// measured one), so that a run and the same run in a sweep's lanes get the same status.
+    pub fn tracking_rule(self, rms_e: Option<f64>, e0: f64) -> RunStatus {
+        match (self, rms_e) {
+            (RunStatus::Ok, Some(rms)) if rms >= e0.max(Self::TRACKING_FLOOR) => {
+                RunStatus::NotTracking
+            }
+            _ => self,
+        }
     }
 }
 

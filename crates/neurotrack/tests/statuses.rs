@@ -274,3 +274,145 @@ fn csv_writers_never_write_non_finite_values() {
     );
     assert!(line.contains(",,1.0,"), "{line}");
 }
+
+// Degenerate gains are refused with the field and the meaningful range (before this, approx-lin
+// with zeta = 1e-308 and c30 with a saturation of 1e-300 ran to status `ok`).
+#[test]
+fn degenerate_gains_and_saturations_are_refused() {
+    use neurotrack::controllers::{MAX_GAIN, MIN_GAIN};
+    for (over, kind, field) in [
+        (
+            "[controllers.approx_lin.gains.scheduled]\nzeta = 1e-308\na = 4.0\n",
+            ControllerKind::ApproxLin,
+            "controllers.approx_lin.gains.scheduled.zeta",
+        ),
+        (
+            "[controllers.approx_lin.gains.constant]\nkx = 1.0\nky = 1e-300\nktheta = 1.0\n",
+            ControllerKind::ApproxLin,
+            "controllers.approx_lin.gains.constant.ky",
+        ),
+        (
+            "[controllers.c30]\nkx = 1e-300\n",
+            ControllerKind::C30,
+            "controllers.c30.kx",
+        ),
+        (
+            "[controllers.kanayama]\nktheta = 1e300\n",
+            ControllerKind::Kanayama,
+            "controllers.kanayama.ktheta",
+        ),
+        (
+            "[controllers.super_twisting]\nk_lin = 1e-300\n",
+            ControllerKind::SuperTwisting,
+            "controllers.super_twisting.k_lin",
+        ),
+        (
+            "[controllers.fosm]\neps = 1e-300\n",
+            ControllerKind::Fosm,
+            "controllers.fosm.eps",
+        ),
+        (
+            "[saturation]\nv_max = 1e-300\nomega_max = 1e-300\n",
+            ControllerKind::C30,
+            "saturation.v_max",
+        ),
+    ] {
+        let scn = scenario(over);
+        match run(&scn, kind, quick()) {
+            Err(neurotrack::Error::Config { field: f, rule }) => {
+                assert_eq!(f, field, "{over}: {rule}");
+                assert!(
+                    rule.contains(&format!("{MIN_GAIN:e}")) || f.starts_with("saturation"),
+                    "{rule}"
+                );
+            }
+            Err(e) => panic!("{over}: expected a configuration error, got {e}"),
+            Ok(r) => panic!("{over}: ran to status {}", r.status),
+        }
+    }
+    // The ends of the range are accepted; k_lin = 0 (pure super-twisting) too.
+    for over in [
+        format!("[controllers.c30]\nkx = {MIN_GAIN:e}\nky = {MAX_GAIN:e}\n"),
+        "[controllers.super_twisting]\nk_lin = 0.0\n".to_string(),
+    ] {
+        scenario(&over)
+            .check()
+            .unwrap_or_else(|e| panic!("{over}: {e}"));
+    }
+    // The saturation rule is the robot's top speed against the reference's slowest: on the
+    // paper's lemniscate |v_d|^2 = w0^2 (16 s^2 - 15 s + 4), s = sin^2(w0 t), is smallest at
+    // s = 15/32 (v_min = w0 sqrt(31/64)), and d2 = 0.3 + 0.5 cos(t) <= 0.8.
+    let checked = scenario("").check().unwrap();
+    let v_min = 0.2094 * (31.0f64 / 64.0).sqrt();
+    assert!(
+        (checked.ref_bounds().0 - v_min).abs() < 1e-4,
+        "{:?}",
+        checked.ref_bounds()
+    );
+    assert!((checked.d_bounds()[1].1 - 0.8).abs() < 1e-9);
+    let edge = v_min / 1.8;
+    for (v_max, ok) in [(edge * 1.01, true), (edge * 0.99, false)] {
+        let scn = scenario(&format!(
+            "[saturation]\nv_max = {v_max}\nomega_max = 10.0\n"
+        ));
+        assert_eq!(scn.check().is_ok(), ok, "v_max = {v_max}");
+    }
+}
+
+// A run that reaches its horizon but never tracks is `not_tracking`, by the documented rule (the
+// RMS of |e| over the metrics window at least max(|e(0)|, TRACKING_FLOOR)), computed here from
+// the run's own series; the paper's controllers that track stay `ok`.
+#[test]
+fn a_run_that_never_tracks_is_not_tracking() {
+    let rule = |r: &neurotrack::RunResult| {
+        let e0 = r.series[0].e_norm();
+        let w: Vec<f64> = r
+            .series
+            .iter()
+            .filter(|row| row.t >= r.window[0] - 1e-12)
+            .map(|row| row.e_norm())
+            .collect();
+        let rms = (w.iter().map(|e| e * e).sum::<f64>() / w.len() as f64).sqrt();
+        rms >= e0.max(RunStatus::TRACKING_FLOOR)
+    };
+    for (over, kind) in [
+        // The smallest gains accepted: the laws barely act (rms_e ~ 1.3 m).
+        (
+            "[controllers.kanayama]\nkx = 1e-3\nky = 1e-3\nktheta = 1e-3\n",
+            ControllerKind::Kanayama,
+        ),
+        (
+            "[controllers.approx_lin.gains.scheduled]\nzeta = 1e-3\na = 4.0\n",
+            ControllerKind::ApproxLin,
+        ),
+        // The robot cannot turn (rms_e ~ 2.2 m), though it is back near the reference at T.
+        (
+            "[saturation]\nv_max = 10.0\nomega_max = 1e-3\n",
+            ControllerKind::C30,
+        ),
+    ] {
+        let r = run(&scenario(over), kind, quick()).unwrap();
+        assert!(rule(&r), "{over}: {:?}", r.metrics);
+        assert_eq!(r.status, RunStatus::NotTracking, "{over}: {:?}", r.metrics);
+        assert_eq!(r.simulated_s, r.duration_s, "{over}");
+        let msg = r.message.unwrap();
+        assert!(msg.contains("never came down"), "{msg}");
+    }
+    for kind in [
+        ControllerKind::C30,
+        ControllerKind::Kanayama,
+        ControllerKind::ApproxLin,
+        ControllerKind::Fosm,
+    ] {
+        let r = run(&scenario(""), kind, quick()).unwrap();
+        assert!(!rule(&r), "{kind}: {:?}", r.metrics);
+        assert_eq!(r.status, RunStatus::Ok, "{kind}");
+    }
+    // The word, and its place among the statuses.
+    assert_eq!(RunStatus::NotTracking.as_str(), "not_tracking");
+    assert_eq!(
+        "not_tracking".parse::<RunStatus>(),
+        Ok(RunStatus::NotTracking)
+    );
+    assert!(!RunStatus::NotTracking.is_ok());
+}

@@ -660,3 +660,225 @@ fn paper_mc_timing() {
     }
     check_rows_against_direct_runs(&s, &o, s.n_samples());
 }
+
+// A parameter path is capped (components and bytes) before any work: a path of 100,000
+// components (a 200 kB sweep file) is refused at once, in a grid and in Monte-Carlo draws, the
+// field naming the section and the start of the path, the rule naming the caps.
+#[test]
+fn deep_parameter_paths_are_refused_before_any_work() {
+    use neurotrack::sweep::{set_path, MAX_PATH_BYTES, MAX_PATH_COMPONENTS};
+    let head = "name = \"deep\"\nbase = \"paper\"\ncontrollers = [\"c30\"]\n";
+    let deep = vec!["a"; 100_000].join(".");
+    for (section, body) in [
+        ("grid", format!("[grid]\n\"{deep}\" = [1.0]\n")),
+        (
+            "monte_carlo.params",
+            format!("[monte_carlo]\nsamples = 2\n[monte_carlo.params]\n\"{deep}\" = {{ uniform = [0.0, 1.0] }}\n"),
+        ),
+    ] {
+        let t0 = std::time::Instant::now();
+        match SweepSpec::from_toml_str(&format!("{head}{body}"), Path::new(".")) {
+            Err(Error::Config { field, rule }) => {
+                assert!(field.starts_with(&format!("{section}.\"a.a.a")), "{field}");
+                assert!(field.len() < 100, "{field}");
+                assert!(
+                    rule.contains(&format!("at most {MAX_PATH_COMPONENTS} components"))
+                        && rule.contains("100000 components"),
+                    "{rule}"
+                );
+            }
+            other => panic!("{section}: expected a configuration error, got {other:?}"),
+        }
+        assert!(t0.elapsed().as_secs_f64() < 2.0, "{:?}", t0.elapsed());
+    }
+    // The byte cap: few components, a long name.
+    let long = format!("initial_pose.{}", "x".repeat(MAX_PATH_BYTES));
+    let e = SweepSpec::from_toml_str(
+        &format!("{head}[grid]\n\"{long}\" = [1.0]\n"),
+        Path::new("."),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains(&format!("{MAX_PATH_BYTES} bytes")), "{e}");
+    // At the cap the path is tried on the base scenario as usual (an unknown key here).
+    let at_cap = vec!["initial_pose"; MAX_PATH_COMPONENTS].join(".");
+    let e = SweepSpec::from_toml_str(
+        &format!("{head}[grid]\n\"{at_cap}\" = [1.0]\n"),
+        Path::new("."),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("does not give a scenario"), "{e}");
+    // `set_path` itself (also the Python setter's) refuses before editing the table.
+    let mut t: toml::Table = "a = 1\n".parse().unwrap();
+    let before = t.clone();
+    let e = set_path(&mut t, &deep, toml::Value::Float(1.0)).unwrap_err();
+    assert!(e.contains("100000 components"), "{e}");
+    assert_eq!(t, before);
+}
+
+// Sampled values are finite like configured ones: a distribution whose draws can overflow to inf
+// is refused when the sweep is loaded (before this, `uniform = [-1e308, 1e308]` ran, wrote `inf`
+// into runs.csv, and merge then refused the sweep's own shards).
+#[test]
+fn distributions_whose_draws_overflow_are_refused() {
+    use neurotrack::sweep::NORMAL_Z_MAX;
+    let sweep = |dist: &str| {
+        format!(
+            "name = \"wide\"\nbase = \"paper\"\ncontrollers = [\"c30\"]\nduration = 0.01\n[monte_carlo]\nsamples = 8\nseed = 3\n[monte_carlo.params]\n\"initial_pose.x\" = {dist}\n"
+        )
+    };
+    let field = "monte_carlo.params.\"initial_pose.x\"";
+    for dist in [
+        "{ uniform = [-1e308, 1e308] }",
+        "{ uniform = [-1.7976931348623157e308, 1e300] }",
+        "{ normal = [0.0, 1e308] }",
+        "{ normal = [1.7e308, 1e300] }",
+    ] {
+        match SweepSpec::from_toml_str(&sweep(dist), Path::new(".")) {
+            Err(Error::Config { field: f, rule }) => {
+                assert_eq!(f, field, "{dist}");
+                assert!(rule.contains("overflow"), "{dist}: {rule}");
+            }
+            other => panic!("{dist}: expected a configuration error, got {other:?}"),
+        }
+    }
+    // Just inside the rules every draw is finite, the rows hold finite parameters and the
+    // sweep's own outputs merge.
+    let widest_normal_std = f64::MAX / NORMAL_Z_MAX / 2.0;
+    for dist in [
+        "{ uniform = [-8e307, 8e307] }".to_string(),
+        format!("{{ normal = [0.0, {widest_normal_std:e}] }}"),
+    ] {
+        let s = spec(&sweep(&dist));
+        for i in 0..1000 {
+            let v = s.sample_params(i)[0].as_f64();
+            assert!(v.is_finite(), "{dist}: sample {i} drew {v}");
+        }
+        let o = run(&s, 1, None);
+        assert!(
+            o.rows.iter().all(|r| r.params[0].as_f64().is_finite()),
+            "{dist}"
+        );
+        let dir = tempfile::tempdir().unwrap();
+        write_outputs(&dir.path().join("s"), &o).unwrap();
+        merge(&[dir.path().join("s")], &dir.path().join("m"))
+            .unwrap_or_else(|e| panic!("{dist}: {e}"));
+    }
+}
+
+// A sweep of one gain of every controller on `base = "paper"` (whose file writes out only the
+// c30 and dnn_ism sections): the other gains of the section keep their defaults.
+#[test]
+fn a_sweep_of_one_gain_works_for_every_controller() {
+    let defaults = neurotrack::scenario::ControllersCfg::default();
+    let paper = Scenario::preset("paper").unwrap();
+    for kind in ControllerKind::ALL {
+        let (path, value) = match kind {
+            ControllerKind::DnnIsm | ControllerKind::DnnIsmBl | ControllerKind::Ism => {
+                ("controllers.dnn_ism.gamma", 0.7)
+            }
+            ControllerKind::C30 => ("controllers.c30.ky", 3.5),
+            ControllerKind::Kanayama => ("controllers.kanayama.kx", 3.5),
+            ControllerKind::SuperTwisting => ("controllers.super_twisting.k3", 2.5),
+            ControllerKind::Fosm => ("controllers.fosm.eps", 0.5),
+            ControllerKind::ApproxLin => ("controllers.approx_lin.gains.scheduled.zeta", 0.8),
+        };
+        let text = format!(
+            "name = \"one-gain\"\nbase = \"paper\"\ncontrollers = [\"{kind}\"]\nduration = 0.5\n[grid]\n\"{path}\" = [{value:?}]\n"
+        );
+        let s = SweepSpec::from_toml_str(&text, Path::new("."))
+            .unwrap_or_else(|e| panic!("{kind}: {e}"));
+        let o = run(&s, 1, None);
+        assert_eq!(o.rows.len(), 1);
+        assert!(o.rows[0].status.is_ok(), "{kind}: {:?}", o.rows[0]);
+        let c = s.scenario_for(0).unwrap().controllers;
+        let mut want = paper.controllers.clone();
+        match kind {
+            ControllerKind::DnnIsm | ControllerKind::DnnIsmBl | ControllerKind::Ism => {
+                want.dnn_ism.gamma = value
+            }
+            ControllerKind::C30 => want.c30.ky = value,
+            ControllerKind::Kanayama => want.kanayama.kx = value,
+            ControllerKind::SuperTwisting => want.super_twisting.k3 = value,
+            ControllerKind::Fosm => want.fosm.eps = value,
+            ControllerKind::ApproxLin => {
+                want.approx_lin.gains = neurotrack_core::controllers::ApproxLinGains::Scheduled {
+                    zeta: value,
+                    a: 4.0,
+                }
+            }
+        }
+        assert_eq!(c, want, "{kind}");
+    }
+    // The same in a scenario file: one key of a section; another variant of approx_lin's gains
+    // replaces the default one.
+    let scn = Scenario::from_toml_str(
+        "base = \"paper\"\n[controllers.kanayama]\nky = 9.0\n[controllers.approx_lin.gains.constant]\nkx = 1.0\nky = 2.0\nktheta = 3.0\n",
+        "t",
+    )
+    .unwrap();
+    assert_eq!(scn.controllers.kanayama.ky, 9.0);
+    assert_eq!(scn.controllers.kanayama.kx, defaults.kanayama.kx);
+    assert_eq!(scn.controllers.kanayama.ktheta, defaults.kanayama.ktheta);
+    assert_eq!(
+        scn.controllers.approx_lin.gains,
+        neurotrack_core::controllers::ApproxLinGains::Constant {
+            kx: 1.0,
+            ky: 2.0,
+            ktheta: 3.0
+        }
+    );
+    // A misspelt key of a section is still refused, naming it.
+    let e = Scenario::from_toml_str("base = \"paper\"\n[controllers.fosm]\nk9 = 1.0\n", "t")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("k9"), "{e}");
+}
+
+// The not-tracking rule applies to a sweep's runs as to a single run, whether they are stepped
+// in lanes or one at a time.
+#[test]
+fn not_tracking_runs_of_a_sweep_match_single_runs_in_lanes_and_alone() {
+    let s = spec(
+        r#"
+name = "weak"
+base = "paper"
+controllers = ["kanayama", "c30"]
+duration = 20.0
+[grid]
+"controllers.kanayama.kx" = [0.001, 4.0]
+"controllers.kanayama.ky" = [0.001, 16.0]
+"controllers.kanayama.ktheta" = [0.001, 8.0]
+"#,
+    );
+    let lanes = run_sweep(&s, &opts(2, None)).unwrap();
+    let one = run_sweep(
+        &s,
+        &SweepOptions {
+            lanes: LaneWidth::One,
+            ..opts(2, None)
+        },
+    )
+    .unwrap();
+    assert_eq!(lanes.runs_csv().unwrap(), one.runs_csv().unwrap());
+    let mut seen = std::collections::BTreeSet::new();
+    for row in &lanes.rows {
+        let scn = s.scenario_for(row.sample).unwrap();
+        let direct = neurotrack::run(
+            &scn,
+            row.controller,
+            neurotrack::RunOptions {
+                keep_series: false,
+                progress: &neurotrack::NoProgress,
+            },
+        )
+        .unwrap();
+        assert_eq!(row.status, direct.status, "sample {}", row.sample);
+        assert_eq!(row.message, direct.message, "sample {}", row.sample);
+        seen.insert(row.status);
+    }
+    assert!(seen.contains(&RunStatus::NotTracking), "{seen:?}");
+    assert!(seen.contains(&RunStatus::Ok), "{seen:?}");
+    assert!(lanes.summaries[0].statuses[&RunStatus::NotTracking] > 0);
+}

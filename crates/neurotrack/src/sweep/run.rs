@@ -220,8 +220,11 @@ fn chunk_outcomes(
     };
     match batched {
         Some(done) => {
-            for ((j, _), o) in runnable.iter().zip(done) {
-                outcomes[*j] = Some(o);
+            for ((j, (scn, _)), (status, metrics, message)) in runnable.iter().zip(done) {
+                // The not-tracking rule of a scalar run, on the lane's metrics.
+                let (status, message) =
+                    crate::runner::with_tracking_rule(status, &metrics, message, scn);
+                outcomes[*j] = Some((status, metrics, message));
             }
         }
         None => {
