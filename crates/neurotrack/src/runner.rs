@@ -151,7 +151,7 @@ pub struct RunResult {
     pub dt: f64,
     /// Metrics window `[t_w, T]`.
     pub window: [f64; 2],
-    /// `ok`, `barrier_violated` or `diverged`.
+    /// `ok`, `not_tracking`, `barrier_violated` or `diverged`.
     pub status: RunStatus,
     /// Metrics.
     #[serde(flatten)]

@@ -368,9 +368,10 @@ impl ControllersCfg {
     }
 
     /// Validate the parameters of the controllers that carry a core `validate()` depending on
-    /// nothing else; the error names `controllers.<section>.<field>`. (The DNN + ISM, `fosm` and
-    /// `approx-lin` sections are validated when they are built: their rules depend on the
-    /// scenario's `dt` and reference.)
+    /// nothing else, and the meaningful range of their gains ([`crate::controllers::MIN_GAIN`],
+    /// [`crate::controllers::MAX_GAIN`]); the error names `controllers.<section>.<field>`.
+    /// (The DNN + ISM, `fosm` and `approx-lin` sections are validated when they are built:
+    /// their rules depend on the scenario's `dt` and reference.)
     pub fn validate(&self) -> Result<()> {
         let named = |kind: ControllerKind, r: std::result::Result<(), InvalidParam>| {
             r.map_err(|e| param_error(kind.section(), e))
