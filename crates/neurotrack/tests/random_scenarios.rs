@@ -28,8 +28,9 @@ fn opts() -> RunOptions<'static> {
 }
 
 /// The statuses a run may end with.
-const STATUSES: [RunStatus; 3] = [
+const STATUSES: [RunStatus; 4] = [
     RunStatus::Ok,
+    RunStatus::NotTracking,
     RunStatus::BarrierViolated,
     RunStatus::Diverged,
 ];

@@ -733,7 +733,7 @@ fn distributions_whose_draws_overflow_are_refused() {
         "{ uniform = [-1e308, 1e308] }",
         "{ uniform = [-1.7976931348623157e308, 1e300] }",
         "{ normal = [0.0, 1e308] }",
-        "{ normal = [1.7e308, 1e300] }",
+        "{ normal = [1.79e308, 1e306] }",
     ] {
         match SweepSpec::from_toml_str(&sweep(dist), Path::new(".")) {
             Err(Error::Config { field: f, rule }) => {
