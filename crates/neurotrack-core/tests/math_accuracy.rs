@@ -50,7 +50,7 @@ impl Reference {
         }
     }
 
-    fn to_f64(&mut self, b: &BigFloat) -> f64 {
+    fn nearest_f64(&mut self, b: &BigFloat) -> f64 {
         b.format(Radix::Dec, RM, &mut self.cc)
             .expect("format")
             .parse()
@@ -60,7 +60,7 @@ impl Reference {
     /// `|computed - exact|` in units of the last place of `exact` (as an `f64`: the spacing of
     /// doubles at `exact`, subnormal spacing below 2^-1022).
     fn ulps(&mut self, computed: f64, exact: &BigFloat) -> f64 {
-        let e = self.to_f64(exact);
+        let e = self.nearest_f64(exact);
         assert!(e.is_finite() && computed.is_finite(), "{computed} vs {e}");
         let a = e.abs();
         // The exponent of |exact|: that of its nearest double, one lower if that double is a
@@ -79,7 +79,7 @@ impl Reference {
         let ulp = pow2(e + shift).div(&pow2(shift), P, RM);
         let diff = Self::big(computed).sub(exact, P, RM).abs();
         let ratio = diff.div(&ulp, P, RM);
-        self.to_f64(&ratio)
+        self.nearest_f64(&ratio)
     }
 }
 

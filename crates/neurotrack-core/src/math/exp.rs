@@ -9,6 +9,10 @@
 //! rounded once, and the argument is clamped to `[-750, 710]`, beyond which the result is `0` or
 //! `+inf` anyway (NaN stays NaN).
 
+// fdlibm's constants as published: each decimal converts (correctly rounded) to the bits in
+// its comment, which the accuracy test (tests/math_accuracy.rs) relies on.
+#![allow(clippy::excessive_precision, clippy::approx_constant)]
+
 use super::{Real, TOINT};
 
 const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1; // 0x3fe62e42 fee00000

@@ -3,6 +3,17 @@
 //! and musl's `__rem_pio2_large.c`), for double precision (`prec = 1`, `jk = 4`): `2/pi` as
 //! 24-bit chunks, only the chunks that matter modulo 8 multiplied out.
 
+// fdlibm's constants as published: each decimal converts (correctly rounded) to the bits in
+// its comment, which the accuracy test (tests/math_accuracy.rs) relies on.
+#![allow(clippy::excessive_precision, clippy::approx_constant)]
+// A port that keeps fdlibm's index arithmetic, so that it can be read against the original; `x - x`
+// is its NaN for a non-finite argument.
+#![allow(
+    clippy::eq_op,
+    clippy::explicit_counter_loop,
+    clippy::needless_range_loop
+)]
+
 use libm::floor;
 
 /// `2/pi` in 24-bit chunks: chunk `i` is bits `24 i` to `24 i + 23` after the binary point

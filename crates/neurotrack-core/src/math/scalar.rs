@@ -3,6 +3,10 @@
 //! `e_log.c`, `s_atan.c`, `e_atan2.c`, `e_asin.c`, as in FreeBSD's msun and musl), with their
 //! branches, each within 1 ulp.
 
+// fdlibm's constants as published: each decimal converts (correctly rounded) to the bits in
+// its comment, which the accuracy test (tests/math_accuracy.rs) relies on.
+#![allow(clippy::excessive_precision, clippy::approx_constant)]
+
 use super::real::sqrt_f64;
 
 const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1; // 0x3fe62e42 fee00000

@@ -11,6 +11,10 @@
 //! `|x| >= 2^20 pi/2` (and non-finite ones) are reduced one by one by the Payne-Hanek reduction
 //! of [`super::rem_pio2`], which is rare in a simulation and the same code for every width.
 
+// fdlibm's constants as published: each decimal converts (correctly rounded) to the bits in
+// its comment, which the accuracy test (tests/math_accuracy.rs) relies on.
+#![allow(clippy::excessive_precision, clippy::approx_constant)]
+
 use super::rem_pio2::rem_pio2_large;
 use super::{Mask, Real, MAX_LANES, TOINT};
 
