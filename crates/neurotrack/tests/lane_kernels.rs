@@ -8,7 +8,8 @@ use std::path::Path;
 
 /// A small version of the README's study (`sweeps/paper-mc.toml`): the same draws of the
 /// disturbance amplitudes and initial pose, the six controllers that have a lane form, 24
-/// samples of 20 s (so batches of 8 fill three times), with barrier stops among them.
+/// samples of 20 s (so batches of 8 fill three times), with invalid samples among them (batches
+/// with holes; the lanes' own stops are tested in the core's tests/lanes.rs).
 const STUDY: &str = r#"
 name = "lane-kernels"
 base = "paper"
