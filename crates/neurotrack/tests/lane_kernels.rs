@@ -47,7 +47,7 @@ fn csv(lanes: LaneWidth, lane_math: LaneMath, kernel: Option<LaneKernel>) -> Str
 fn every_kernel_and_lane_math_gives_the_scalar_rows_byte_for_byte() {
     let scalar = csv(LaneWidth::One, LaneMath::Exact, None);
     assert!(
-        scalar.contains("barrier_violated") || scalar.contains("diverged"),
+        scalar.contains(",ok,") && scalar.contains(",invalid,"),
         "{scalar}"
     );
     for kernel in LaneKernel::ALL {
