@@ -69,12 +69,12 @@ impl LaneKernel {
         LaneKernel::X86_64V4,
     ];
 
-    /// The widest kernel this CPU runs.
+    /// The widest kernel this CPU runs ([`LaneIsa::detect`]).
     pub fn detect() -> Self {
+        let isa = LaneIsa::detect();
         Self::ALL
             .into_iter()
-            .rev()
-            .find(|k| k.available())
+            .find(|k| k.isa() == isa)
             .unwrap_or(LaneKernel::Baseline)
     }
 
