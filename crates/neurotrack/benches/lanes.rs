@@ -26,7 +26,7 @@ fn configs(scn: &Scenario, n: usize) -> Vec<SimConfig> {
     let c = scn.sim_config().unwrap();
     (0..n)
         .map(|i| SimConfig {
-            pose0: Pose::new(c.pose0.x + 0.002 * i as f64, c.pose0.y, c.pose0.theta),
+            pose0: Pose::new(c.pose0.x + 0.0005 * i as f64, c.pose0.y, c.pose0.theta),
             ..c
         })
         .collect()

@@ -1,5 +1,5 @@
 //! Run `N` closed-loop steps of one batch of lanes of one controller on the paper's scenario
-//! (initial poses 2 mm apart), on the kernel that sweeps use by default (the widest this CPU
+//! (initial poses 0.5 mm apart, so that all eight start inside the barrier), on the kernel that sweeps use by default (the widest this CPU
 //! runs) or on the one named: the lanes' counterpart of the `steps` example, for instruction
 //! counting. It prints `lanes=N` (the runs of the batch) on stdout.
 //!
@@ -23,7 +23,7 @@ fn configs(scn: &Scenario, n: usize) -> Vec<SimConfig> {
     let c = scn.sim_config().unwrap();
     (0..n)
         .map(|i| SimConfig {
-            pose0: Pose::new(c.pose0.x + 0.002 * i as f64, c.pose0.y, c.pose0.theta),
+            pose0: Pose::new(c.pose0.x + 0.0005 * i as f64, c.pose0.y, c.pose0.theta),
             ..c
         })
         .collect()
