@@ -692,15 +692,14 @@ impl LaneControl for DnnIsm {
 mod tests {
     use super::*;
     use crate::math::F64x;
-    type WideF64x4 = F64x<4>;
 
     #[test]
     fn the_first_fault_of_a_lane_is_kept() {
         let mut f = LaneFaults::default();
-        let v = |x: f64| WideF64x4::from_fn(|i| x + i as f64);
-        f.barrier(0b0001, v(16.0), WideF64x4::splat(15.0));
+        let v = |x: f64| F64x::<4>::from_fn(|i| x + i as f64);
+        f.barrier(0b0001, v(16.0), F64x::<4>::splat(15.0));
         // A later stage of the same step: lane 0 keeps its first value, lane 2 is new.
-        f.barrier(0b0101, v(20.0), WideF64x4::splat(15.0));
+        f.barrier(0b0101, v(20.0), F64x::<4>::splat(15.0));
         f.non_finite(0b0011);
         assert_eq!(f.barrier, 0b0101);
         assert_eq!(f.non_finite, 0b0010);

@@ -37,9 +37,9 @@ pub struct SweepMeta {
     pub definition: serde_json::Value,
     /// The resolved base scenario table, with the duration override (JSON).
     pub base_scenario: serde_json::Value,
-    /// The lanes' math and kernel when the rows are not bit for bit the scalar runs
-    /// (`--lane-math vector` on the `x86-64-v3-vector` kernel); absent otherwise. Shards merge
-    /// only with equal records.
+    /// The lanes' math and kernel if the rows were not bit for bit the scalar runs. No sweep
+    /// writes it (every kernel gives the scalar runs' bits); a `sweep.json` that has it is read,
+    /// and merges only with shards whose record is equal.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lanes: Option<LaneRecord>,
 }
@@ -47,9 +47,9 @@ pub struct SweepMeta {
 /// What computed a sweep's lanes when they are not bit for bit the scalar runs.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
 pub struct LaneRecord {
-    /// The math (`vector`).
+    /// The math.
     pub math: LaneMath,
-    /// The kernel that ran it (`x86-64-v3-vector`).
+    /// The kernel that ran it.
     pub kernel: LaneKernel,
 }
 

@@ -281,13 +281,22 @@ pub fn run_sweep(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepOutcome> 
     let shard = check_shard(opts.shard.unwrap_or((0, 1)))?;
     let jobs = sweep_threads(spec, shard, opts.jobs)?.threads;
     spec.check_runs(shard)?;
+    let kernel = match opts.kernel {
+        Some(k) if !k.available() => {
+            return Err(cfg_err(
+                "kernel",
+                format!("the `{}` lane kernel needs a CPU that has it", k.name()),
+            ))
+        }
+        Some(k) => k,
+        None => LaneKernel::detect(),
+    };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
     let samples: Vec<usize> = (shard.0..spec.n_samples()).step_by(shard.1).collect();
     let controllers = spec.controllers();
     let progress = opts.progress;
     progress.start((samples.len() * controllers.len()) as u64, spec.name());
     let cache = ScanCache::default();
-    let kernel = opts.kernel.unwrap_or_else(LaneKernel::detect);
     let width = opts.lanes.batch(kernel);
     let rows: Result<Vec<Vec<RunRow>>> = pool.install(|| {
         samples
