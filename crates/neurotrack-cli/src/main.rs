@@ -26,6 +26,10 @@ fn parse_controller(name: &str) -> neurotrack::Result<ControllerKind> {
     name.parse()
 }
 
+fn parse_controllers(names: &[String]) -> neurotrack::Result<Vec<ControllerKind>> {
+    names.iter().map(|n| parse_controller(n)).collect()
+}
+
 #[derive(Parser)]
 #[command(
     name = "neurotrack",
@@ -62,6 +66,15 @@ impl Source {
         };
         if let Some(name) = &self.robot {
             scn.set_robot(name)?;
+        }
+        Ok(scn)
+    }
+
+    /// [`Self::load`] with the horizon overridden when given.
+    fn load_for(&self, duration: Option<f64>) -> neurotrack::Result<Scenario> {
+        let mut scn = self.load()?;
+        if let Some(d) = duration {
+            scn.duration = d;
         }
         Ok(scn)
     }
@@ -113,6 +126,10 @@ enum Command {
         /// Overwrite a folder that holds files not written by neurotrack.
         #[arg(long)]
         force: bool,
+        /// Put a robot preset between every run's controller and plant (turtlebot3-burger,
+        /// turtlebot3-waffle-pi, clearpath-jackal): the paper's controllers on that robot.
+        #[arg(long)]
+        robot: Option<String>,
     },
     /// Run one scenario with several controllers: metrics.json, metrics.md and overlay figures.
     Compare {
@@ -126,6 +143,26 @@ enum Command {
         duration: Option<f64>,
         /// Output folder.
         #[arg(long, default_value = "compare-out")]
+        out: PathBuf,
+        /// Overwrite a folder that holds files not written by neurotrack.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Will it run on my robot? Every controller with the robot's limits at control periods
+    /// of dt, 10, 20 and 50 ms, with no delay and one period of delay, on the reference as it is
+    /// and slowed down to fit: verdicts.json, verdicts.md, robot_check_rms_e.svg/png,
+    /// report.html.
+    RobotCheck {
+        #[command(flatten)]
+        source: Source,
+        /// Comma-separated controller names (default: all).
+        #[arg(long, value_delimiter = ',')]
+        controllers: Option<Vec<String>>,
+        /// Override the horizon, s.
+        #[arg(long, allow_negative_numbers = true)]
+        duration: Option<f64>,
+        /// Output folder.
+        #[arg(long, default_value = "robot-check-out")]
         out: PathBuf,
         /// Overwrite a folder that holds files not written by neurotrack.
         #[arg(long)]
@@ -160,6 +197,10 @@ enum Command {
         /// Write into a folder that holds files not written by neurotrack (they are kept).
         #[arg(long)]
         force: bool,
+        /// Put a robot preset under the base scenario's robot (as the sweep file's `robot`):
+        /// recorded in sweep.json, so shards with different robots do not merge.
+        #[arg(long)]
+        robot: Option<String>,
     },
     /// Merge the outputs of sweep shards into the summary a single run would give.
     Merge {
@@ -300,10 +341,12 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             out,
             duration,
             force,
+            robot,
         } => {
             let opts = neurotrack::PaperOptions {
                 duration,
                 force,
+                robot,
                 cancel: Some(progress::cancel_token()),
             };
             let started = std::time::Instant::now();
@@ -334,15 +377,9 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             out,
             force,
         } => {
-            let mut scn = source.load()?;
-            if let Some(d) = duration {
-                scn.duration = d;
-            }
+            let scn = source.load_for(duration)?;
             let kinds = match controllers {
-                Some(names) => names
-                    .iter()
-                    .map(|n| parse_controller(n))
-                    .collect::<neurotrack::Result<Vec<_>>>()?,
+                Some(names) => parse_controllers(&names)?,
                 None => neurotrack::default_controllers(),
             };
             let runs = neurotrack::compare_with(
@@ -366,6 +403,40 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             println!(
                 "wrote {}/metrics.json, metrics.md and compare_*.svg/png",
                 out.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::RobotCheck {
+            source,
+            controllers,
+            duration,
+            out,
+            force,
+        } => {
+            let scn = source.load_for(duration)?;
+            let controllers = controllers.map(|n| parse_controllers(&n)).transpose()?;
+            let opts = neurotrack::RobotCheckOptions {
+                controllers,
+                force,
+                cancel: Some(progress::cancel_token()),
+            };
+            let started = std::time::Instant::now();
+            let check = neurotrack::robot_check(&scn, &out, &opts)?;
+            let ts = &check.time_scale;
+            println!(
+                "robot {}: the time-scaled reference is slowed down by {} (time_scale {}), set by {}",
+                check.robot, ts.factor, ts.time_scale, ts.limit
+            );
+            let ok = check
+                .verdicts
+                .iter()
+                .filter(|v| v.status == neurotrack::RunStatus::Ok)
+                .count();
+            println!(
+                "{ok} of {} runs ok; wrote {}/verdicts.json, verdicts.md, robot_check_rms_e.svg/png and report.html in {:.1} s",
+                check.verdicts.len(),
+                out.display(),
+                started.elapsed().as_secs_f64()
             );
             Ok(ExitCode::SUCCESS)
         }
@@ -399,12 +470,14 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             lanes,
             lane_math,
             force,
+            robot,
         } => {
             use neurotrack::output::{Command as Out, OutputDir};
             use neurotrack::sweep::{parse_shard, run_sweep, shard_from_env, write_outputs_into};
             let lanes = neurotrack::sweep::LaneWidth::from_count(lanes, "--lanes")?;
             let lane_math = neurotrack::sweep::LaneMath::from_name(&lane_math, "--lane-math")?;
-            let spec = neurotrack::sweep::SweepSpec::from_file(&config)?;
+            let spec =
+                neurotrack::sweep::SweepSpec::from_file_with_robot(&config, robot.as_deref())?;
             let shard = match (shard, shards) {
                 (Some(s), _) => Some(parse_shard(&s)?),
                 (None, Some(n)) => Some(shard_from_env(n)?),

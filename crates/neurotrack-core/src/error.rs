@@ -1,6 +1,6 @@
 //! Tracking error (4), its dynamics (5), the virtual inputs (6) and the LPV form (7)-(8).
 
-use crate::math::{cos, sin, sin_cos, sinc, Real};
+use crate::math::{cos, sin, sin_cos, sinc, Real, TOINT};
 use crate::plant::{Input, LaneInput, LanePose, Pose};
 use crate::reference::RefSample;
 use nalgebra::{Matrix2, Matrix3, Matrix3x2, Vector2, Vector3};
@@ -26,6 +26,22 @@ pub fn tracking_error_lanes<T: Real>(
 #[inline]
 pub fn tracking_error(pose: &Pose, r: &RefSample) -> Vector3<f64> {
     tracking_error_lanes(&(*pose).into(), sin_cos(pose.theta), r, r.theta_d)
+}
+
+/// The errors of the path-tracking field in the reference's frame, per lane: the lateral
+/// (cross-track) error `e_lat = c(theta_d)(y - y_d) - s(theta_d)(x - x_d)` (m, positive with the
+/// robot left of the reference) and the heading error `e_theta = theta - theta_d` wrapped to
+/// `[-pi, pi]` (`e_theta - 2 pi round(e_theta / 2 pi)`). They are the metrics' definitions, not a
+/// law of the paper; eq. (4)'s `e3` is the lateral error in the robot's frame instead.
+#[inline(always)]
+pub fn path_errors_lanes<T: Real>(pose: &LanePose<T>, r: &RefSample, theta_d: T) -> (T, T) {
+    let (s, c) = sin_cos(theta_d);
+    let (dx, dy) = (pose.x - T::splat(r.x_d), pose.y - T::splat(r.y_d));
+    let lateral = c * dy - s * dx;
+    let two_pi = T::splat(core::f64::consts::TAU);
+    let h = pose.theta - theta_d;
+    let turns = (h / two_pi + T::splat(TOINT)) - T::splat(TOINT);
+    (lateral, h - turns * two_pi)
 }
 
 /// Eq. (6) per lane, with `cos(e1)` given: the virtual inputs `tau1 = omega_d - omega`,

@@ -57,7 +57,7 @@ pub use identifier::{
     BarrierCrossed, DnnParams, DnnState, IdentifierGains, WeightMode,
 };
 pub use math::{sinc, wrap_angle};
-pub use metrics::{Metrics, MetricsAccumulator};
+pub use metrics::{Metrics, MetricsAccumulator, N_METRICS};
 pub use ode::{rk4_step, rk4_step_lanes, rk4_step_staged, LaneState, OdeState, ScalarState, Stage};
 pub use param::{positive, InvalidParam};
 pub use plant::{unicycle_rate, unicycle_rate_lanes, Input, LaneInput, LanePose, Pose};

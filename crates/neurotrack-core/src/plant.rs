@@ -1,6 +1,6 @@
 //! The perturbed unicycle, eq. (1).
 
-use crate::math::{sin_cos, Real};
+use crate::math::{sin_cos, Mask, Real};
 use nalgebra::{Vector2, Vector3};
 
 /// Pose of the unicycle: position of the wheel-axle midpoint and heading (eq. (1)).
@@ -103,6 +103,14 @@ impl<T: Real> LaneInput<T> {
     #[inline(always)]
     pub fn finite_bits(&self) -> u64 {
         self.v.finite_bits() & self.omega.finite_bits()
+    }
+
+    /// The lanes where `self` and `other` differ in `v` or `omega` (a limit that acted), as a
+    /// bit mask (NaN compares as equal: a non-finite input is a fault, not a saturation).
+    #[inline(always)]
+    pub fn changed_bits(&self, other: &Self) -> u64 {
+        let ne = |a: T, b: T| (a.lt(b) | a.gt(b)).bits();
+        ne(self.v, other.v) | ne(self.omega, other.omega)
     }
 }
 

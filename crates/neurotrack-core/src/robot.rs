@@ -191,8 +191,9 @@ fn rate_limit<T: Real>(x: T, prev: T, max: f64) -> T {
 /// The commands on their way from the controller to the wheels, shared timing for every lane.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct InFlight<T> {
-    /// `(step at which it reaches the wheels, command)`, oldest first, from `head`.
-    queue: [(u64, LaneInput<T>); MAX_IN_FLIGHT],
+    /// `(step at which it reaches the wheels, command, the lanes that a saturation before the
+    /// robot layer limited)`, oldest first, from `head`.
+    queue: [(u64, LaneInput<T>, u64); MAX_IN_FLIGHT],
     head: usize,
     len: usize,
 }
@@ -206,30 +207,34 @@ impl<T: Real> InFlight<T> {
                     v: T::zero(),
                     omega: T::zero(),
                 },
+                0,
             ); MAX_IN_FLIGHT],
             head: 0,
             len: 0,
         }
     }
 
-    /// Send `u` to reach the wheels at step `at` (the oldest is dropped when full, which a
-    /// validated delay never causes).
+    /// Send `u` (saturated before the robot layer in the lanes of `saturated`) to reach the
+    /// wheels at step `at` (the oldest is dropped when full, which a validated delay never
+    /// causes).
     #[inline(always)]
-    pub(crate) fn send(&mut self, at: u64, u: LaneInput<T>) {
+    pub(crate) fn send(&mut self, at: u64, u: LaneInput<T>, saturated: u64) {
         if self.len == MAX_IN_FLIGHT {
             self.head = (self.head + 1) % MAX_IN_FLIGHT;
             self.len -= 1;
         }
-        self.queue[(self.head + self.len) % MAX_IN_FLIGHT] = (at, u);
+        self.queue[(self.head + self.len) % MAX_IN_FLIGHT] = (at, u, saturated);
         self.len += 1;
     }
 
-    /// The newest command due at step `k` or before, removing it and the older ones.
+    /// The newest command due at step `k` or before (with its saturated lanes), removing it and
+    /// the older ones.
     #[inline(always)]
-    pub(crate) fn arrived(&mut self, k: u64) -> Option<LaneInput<T>> {
+    pub(crate) fn arrived(&mut self, k: u64) -> Option<(LaneInput<T>, u64)> {
         let mut last = None;
         while self.len > 0 && self.queue[self.head].0 <= k {
-            last = Some(self.queue[self.head].1);
+            let (_, u, saturated) = self.queue[self.head];
+            last = Some((u, saturated));
             self.head = (self.head + 1) % MAX_IN_FLIGHT;
             self.len -= 1;
         }

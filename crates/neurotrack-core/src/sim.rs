@@ -97,6 +97,8 @@ pub struct StepRecord {
     /// The controller's last command: `input` without a robot; with one, before the delay and
     /// the limits.
     pub commanded: Input,
+    /// A limit changed `input` (the scenario's saturation or the robot's limits).
+    pub saturated: bool,
     /// `(d1(t_k), d2(t_k))`.
     pub d: Vector2<f64>,
     /// Controller diagnostics at `t_k`.
@@ -389,6 +391,7 @@ impl<P: Path, C: Controller> Simulator<P, C> {
             e: rec.e,
             input: rec.input.into(),
             commanded: rec.commanded.into(),
+            saturated: rec.saturated & 1 != 0,
             d: rec.d,
             diag: self.controller().diagnostics(),
         })

@@ -6,6 +6,7 @@
 
 use nalgebra::{Matrix2, Matrix3};
 use neurotrack_core::controllers::Controller;
+use neurotrack_core::error::path_errors_lanes;
 use neurotrack_core::lanes::kernel::{run_batch, BatchControllers, BatchEnd, LaneIsa};
 use neurotrack_core::lanes::{F64x, Real};
 use neurotrack_core::lanes::{LaneConfig, LaneControl, LaneOutcome, LaneRunner, LaneSimulator};
@@ -28,7 +29,8 @@ fn scalar_run<C: Controller>(cfg: SimConfig, ctl: C, n: u64, bbox: f64) -> LaneO
             }
         }
     };
-    let mut acc = MetricsAccumulator::new(1.0);
+    let period = cfg.robot.map_or(1, |r| r.period);
+    let mut acc = MetricsAccumulator::new(1.0).with_control_period(period);
     let mut fault = None;
     for k in 0..=n {
         let rec = match sim.sample() {
@@ -41,11 +43,12 @@ fn scalar_run<C: Controller>(cfg: SimConfig, ctl: C, n: u64, bbox: f64) -> LaneO
         if k == 0 {
             sim.set_divergence_bound(divergence_bound(bbox, rec.e.norm()));
         }
-        acc.push_error(rec.t, rec.e.norm());
+        let (lateral, heading) = path_errors_lanes(&rec.pose.into(), &rec.r, rec.r.theta_d);
+        acc.push_errors(rec.t, rec.e.norm(), lateral, heading);
         if k == n {
             break;
         }
-        acc.push_input(rec.input.v, rec.input.omega, cfg.dt);
+        acc.push_applied(rec.input.v, rec.input.omega, cfg.dt, rec.saturated);
         if let Err(f) = sim.advance() {
             fault = Some(f);
             break;

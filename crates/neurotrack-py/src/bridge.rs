@@ -530,6 +530,7 @@ pub fn paper(
     let opts = PaperOptions {
         duration,
         force,
+        robot: None,
         cancel: Some(token.clone()),
     };
     std::thread::scope(|s| {

@@ -94,6 +94,7 @@ pub mod output;
 mod paper;
 mod progress;
 mod report;
+mod robot_check;
 mod runner;
 pub mod scenario;
 mod spline;
@@ -109,6 +110,10 @@ pub use paper::{
 };
 pub use progress::{NoProgress, Progress};
 pub use report::{design_html, metrics_markdown, sig4};
+pub use robot_check::{
+    fit_time_scale, robot_check, verdicts_markdown, RobotCheck, RobotCheckOptions, TimeScale,
+    Timing, Verdict, HEADROOM, PERIODS_S,
+};
 pub use runner::{
     check_steps, run, run_checked, run_into, simulate, BarrierReport, IdentificationReport,
     MetricsJson, Row, RunOptions, RunResult, SeriesSink, SigmoidReport, MAX_BBOX_SAMPLES,

@@ -26,6 +26,9 @@ pub const MAX_RUNS_CSV_RECORD_BYTES: u64 = 1 << 20;
 /// The most worker threads a sweep starts per available CPU: more only contend for the same
 /// cores.
 pub const MAX_JOBS_PER_CPU: usize = 4;
+/// The stack of a sweep's worker thread: 16 MiB of address space, committed only as used. A
+/// batch of eight DNN lanes in an unoptimised (debug) build needs more than the 2 MiB default.
+pub const WORKER_STACK_BYTES: usize = 16 << 20;
 /// The largest `sweep.json` read back: 16 MiB.
 pub const MAX_SWEEP_JSON_BYTES: u64 = 16 << 20;
 /// The relative tolerance of the whole-number-of-steps rule: `duration / dt` must be within

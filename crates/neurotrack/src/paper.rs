@@ -9,7 +9,7 @@ use crate::figures::{self, Drawn};
 use crate::output::{json_bytes, Command, OutputDir};
 use crate::report::{
     html_escape, markdown_table_to_html, metrics_markdown, render_figure, write_figure,
-    RenderedFigure,
+    RenderedFigure, FIGURE_CHECK_SCRIPT, REPORT_STYLE,
 };
 use crate::runner::{run_checked, RunOptions, RunResult};
 use crate::scenario::Scenario;
@@ -22,6 +22,9 @@ use std::path::Path;
 pub struct PaperOptions {
     /// Override of the horizon, s (the paper: 60).
     pub duration: Option<f64>,
+    /// A robot preset between every run's controller and plant (`paper --robot NAME`): the
+    /// paper's controllers on that robot, not the paper's setting.
+    pub robot: Option<String>,
     /// Write into a folder that holds files not written by neurotrack (they are kept).
     pub force: bool,
     /// Stops the runs (within 4096 steps) and the write of the output set (e.g. from a SIGINT
@@ -147,11 +150,15 @@ struct Job {
     keep_series: bool,
 }
 
-fn with_duration(mut scn: Scenario, opts: &PaperOptions) -> Scenario {
+/// A job's scenario with the options' duration and robot.
+fn configured(mut scn: Scenario, opts: &PaperOptions) -> Result<Scenario> {
     if let Some(d) = opts.duration {
         scn.duration = d;
     }
-    scn
+    if let Some(name) = &opts.robot {
+        scn.set_robot(name)?;
+    }
+    Ok(scn)
 }
 
 /// Run the reproduction and write everything into `dir`. `design_html` is an HTML fragment with
@@ -166,13 +173,13 @@ pub fn reproduce(
     for (suffix, preset, ctl) in PAPER_RUNS {
         jobs.push(Job {
             label: ctl.label(*suffix),
-            scn: with_duration(Scenario::preset(preset)?, opts),
+            scn: configured(Scenario::preset(preset)?, opts)?,
             controller: *ctl,
             keep_series: true,
         });
     }
     // The W = 0 ISM with a boundary layer (the comparison for the extension's headline).
-    let mut bl = with_duration(Scenario::preset("paper")?, opts);
+    let mut bl = configured(Scenario::preset("paper")?, opts)?;
     bl.controllers.dnn_ism.switch = crate::scenario::SwitchCfg::BoundaryLayer;
     jobs.push(Job {
         label: ControllerKind::Ism.label(Some("bl")),
@@ -186,7 +193,7 @@ pub fn reproduce(
             ("adaptive", crate::scenario::WeightsCfg::Adaptive),
             ("frozen", crate::scenario::WeightsCfg::Frozen),
         ] {
-            let mut scn = with_duration(Scenario::preset("paper")?, opts);
+            let mut scn = configured(Scenario::preset("paper")?, opts)?;
             scn.controllers.dnn_ism.dnn.w_init_seed = seed;
             scn.controllers.dnn_ism.weights = weights;
             jobs.push(Job {
@@ -328,6 +335,11 @@ pub fn reproduce(
         "Scenario `paper` (T = {} s, dt = {} s); rms_e and max_e over [{}, {}] s.\n\n",
         dnn.duration_s, dnn.dt, dnn.window[0], dnn.window[1]
     );
+    if let Some(name) = &opts.robot {
+        md_doc += &format!(
+            "Every run on the robot `{name}` (its control period, delay and limits between the controller and the plant): not the paper's setting.\n\n"
+        );
+    }
     md_doc += &md;
     md_doc += "\n## W(0) ensemble\n\n";
     md_doc += &ens_md;
@@ -545,8 +557,8 @@ struct ReportParts<'a> {
 }
 
 fn report_html(p: &ReportParts) -> String {
-    let mut h = String::from(
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>neurotrack: paper reproduction</title>\n<style>body{font-family:sans-serif;max-width:1250px;margin:auto;padding:1em;color:#222}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:3px 7px;font-size:13px}th{background:#eee}figure{margin:1.5em 0}figcaption{font-style:italic;margin-top:.3em}svg{max-width:100%;height:auto}pre{background:#f6f6f6;padding:.6em;overflow:auto;font-size:12px}details{margin:.8em 0}summary{cursor:pointer}</style></head><body>\n",
+    let mut h = format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>neurotrack: paper reproduction</title>\n<style>{REPORT_STYLE}</style></head><body>\n",
     );
     h += "<h1>Constrained neuro-identifier for the unicycle: reproduction</h1>\n";
     h += &format!(
@@ -555,6 +567,9 @@ fn report_html(p: &ReportParts) -> String {
         html_escape(&p.scn.name),
         html_escape(&p.scn.description)
     );
+    if let Ok(Some(_)) = p.scn.robot_cfg() {
+        h += "<p><strong>Every run with a robot between the controller and the plant</strong> (its control period, delay and limits; the scenario's <code>robot</code> below): not the paper's setting.</p>\n";
+    }
     let mut toc = vec![
         (
             "findings",
@@ -610,11 +625,6 @@ fn report_html(p: &ReportParts) -> String {
     h += "</body></html>\n";
     h
 }
-
-/// A page script that checks that every figure rendered (an inline `<svg>` with a non-empty
-/// bounding box in every `<figure>`) and writes its verdict into `#figure-check` (read by
-/// `.ci/browser.sh` from a headless browser's DOM dump).
-const FIGURE_CHECK_SCRIPT: &str = "<p id=\"figure-check\" data-verdict=\"pending\">figure check: pending (needs JavaScript)</p>\n<script>(function(){var f=document.querySelectorAll('figure'),ok=0,bad=[];for(var i=0;i<f.length;i++){var s=f[i].querySelector('svg');var b=s&&s.getBoundingClientRect();if(s&&b.width>50&&b.height>50&&s.querySelectorAll('polyline,path,text').length>10){ok++;}else{bad.push(f[i].id);}}var p=document.getElementById('figure-check');var v=(f.length>0&&bad.length==0)?'ok':'failed';p.setAttribute('data-verdict',v);p.textContent='figure check: '+v+', '+ok+' of '+f.length+' figures rendered'+(bad.length?' (missing: '+bad.join(', ')+')':'');})();</script>\n";
 
 /// The TOML with every multi-line array joined onto one line.
 pub fn compact_toml(toml: &str) -> String {

@@ -232,3 +232,11 @@ pub fn design_html(json: &serde_json::Value, notes: &[String]) -> String {
     s += "</pre></details>\n";
     s
 }
+
+/// The style sheet of the HTML reports (`paper`, `robot-check`).
+pub(crate) const REPORT_STYLE: &str = "body{font-family:sans-serif;max-width:1250px;margin:auto;padding:1em;color:#222}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:3px 7px;font-size:13px}th{background:#eee}figure{margin:1.5em 0}figcaption{font-style:italic;margin-top:.3em}svg{max-width:100%;height:auto}pre{background:#f6f6f6;padding:.6em;overflow:auto;font-size:12px}details{margin:.8em 0}summary{cursor:pointer}";
+
+/// A page script that checks that every figure rendered (an inline `<svg>` with a non-empty
+/// bounding box in every `<figure>`) and writes its verdict into `#figure-check` (read by
+/// `.ci/browser.sh` from a headless browser's DOM dump).
+pub(crate) const FIGURE_CHECK_SCRIPT: &str = "<p id=\"figure-check\" data-verdict=\"pending\">figure check: pending (needs JavaScript)</p>\n<script>(function(){var f=document.querySelectorAll('figure'),ok=0,bad=[];for(var i=0;i<f.length;i++){var s=f[i].querySelector('svg');var b=s&&s.getBoundingClientRect();if(s&&b.width>50&&b.height>50&&s.querySelectorAll('polyline,path,text').length>10){ok++;}else{bad.push(f[i].id);}}var p=document.getElementById('figure-check');var v=(f.length>0&&bad.length==0)?'ok':'failed';p.setAttribute('data-verdict',v);p.textContent='figure check: '+v+', '+ok+' of '+f.length+' figures rendered'+(bad.length?' (missing: '+bad.join(', ')+')':'');})();</script>\n";

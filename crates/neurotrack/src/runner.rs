@@ -9,7 +9,7 @@ use crate::status::RunStatus;
 use neurotrack_core::controllers::Controller;
 use neurotrack_core::prelude::*;
 use neurotrack_core::StepRecord;
-use neurotrack_core::{Metrics, MetricsAccumulator};
+use neurotrack_core::{Metrics, MetricsAccumulator, N_METRICS};
 use serde::Serialize;
 use std::collections::TryReserveError;
 
@@ -183,7 +183,8 @@ pub struct RunResult {
     pub series: Vec<Row>,
 }
 
-/// The metric keys of metrics.json (`null` for a metric that is not defined).
+/// The metric keys of metrics.json (`null` for a metric that is not defined), in
+/// [`Metrics::NAMES`] order.
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
 pub struct MetricsJson {
     /// See [`Metrics::rms_e`].
@@ -202,20 +203,70 @@ pub struct MetricsJson {
     pub tv_omega_per_s: Option<f64>,
     /// See [`Metrics::final_e`].
     pub final_e: Option<f64>,
+    /// See [`Metrics::rms_lateral`].
+    pub rms_lateral: Option<f64>,
+    /// See [`Metrics::max_lateral`].
+    pub max_lateral: Option<f64>,
+    /// See [`Metrics::rms_heading`].
+    pub rms_heading: Option<f64>,
+    /// See [`Metrics::max_heading`].
+    pub max_heading: Option<f64>,
+    /// See [`Metrics::saturation_fraction`].
+    pub saturation_fraction: Option<f64>,
+    /// See [`Metrics::isj_v`].
+    pub isj_v: Option<f64>,
+    /// See [`Metrics::isj_omega`].
+    pub isj_omega: Option<f64>,
+}
+
+impl MetricsJson {
+    /// The values in [`Metrics::NAMES`] order (the columns of a sweep's `runs.csv`).
+    pub fn values(&self) -> [Option<f64>; N_METRICS] {
+        [
+            self.rms_e,
+            self.max_e,
+            self.iae,
+            self.ise,
+            self.itae,
+            self.effort,
+            self.tv_omega_per_s,
+            self.final_e,
+            self.rms_lateral,
+            self.max_lateral,
+            self.rms_heading,
+            self.max_heading,
+            self.saturation_fraction,
+            self.isj_v,
+            self.isj_omega,
+        ]
+    }
+
+    /// The metrics from their values in [`Metrics::NAMES`] order (`None`: not defined).
+    pub fn from_values(values: &[Option<f64>; N_METRICS]) -> Self {
+        Metrics::from_values(values.map(|v| v.unwrap_or(f64::NAN))).into()
+    }
 }
 
 impl From<Metrics> for MetricsJson {
     fn from(m: Metrics) -> Self {
-        let f = |x: f64| x.is_finite().then_some(x);
+        let [rms_e, max_e, iae, ise, itae, effort, tv_omega_per_s, final_e, rms_lateral, max_lateral, rms_heading, max_heading, saturation_fraction, isj_v, isj_omega] =
+            m.available().map(|(_, v)| v);
         Self {
-            rms_e: f(m.rms_e),
-            max_e: f(m.max_e),
-            iae: f(m.iae),
-            ise: f(m.ise),
-            itae: f(m.itae),
-            effort: f(m.effort),
-            tv_omega_per_s: f(m.tv_omega_per_s),
-            final_e: f(m.final_e),
+            rms_e,
+            max_e,
+            iae,
+            ise,
+            itae,
+            effort,
+            tv_omega_per_s,
+            final_e,
+            rms_lateral,
+            max_lateral,
+            rms_heading,
+            max_heading,
+            saturation_fraction,
+            isj_v,
+            isj_omega,
         }
     }
 }
@@ -503,20 +554,11 @@ pub(crate) fn not_tracking_message(m: &MetricsJson, scn: &Scenario) -> String {
 /// its status and message from its metrics in `sweep::METRICS` order, as a scalar run's.
 pub(crate) fn with_tracking_rule(
     status: RunStatus,
-    metrics: &[Option<f64>; 8],
+    metrics: &[Option<f64>; N_METRICS],
     message: Option<String>,
     scn: &Scenario,
 ) -> (RunStatus, Option<String>) {
-    let m = MetricsJson {
-        rms_e: metrics[0],
-        max_e: metrics[1],
-        iae: metrics[2],
-        ise: metrics[3],
-        itae: metrics[4],
-        effort: metrics[5],
-        tv_omega_per_s: metrics[6],
-        final_e: metrics[7],
-    };
+    let m = MetricsJson::from_values(metrics);
     let e0 = scn.initial_error().norm();
     match status.tracking_rule(m.rms_e, e0) {
         RunStatus::NotTracking => (RunStatus::NotTracking, Some(not_tracking_message(&m, scn))),
@@ -589,7 +631,8 @@ fn simulate_into<C: Controller + Reporting>(
     }
     let bbox_step = (t_end / MAX_BBOX_SAMPLES).max(scn.dt);
     let bbox = neurotrack_core::reference_bbox_diagonal(sim.path(), t_end, bbox_step);
-    let mut acc = MetricsAccumulator::new(window_start);
+    let period = sim.config().robot.map_or(1, |r| r.period);
+    let mut acc = MetricsAccumulator::new(window_start).with_control_period(period);
     let mut diag = DiagAccumulator::new();
     progress.start(n_steps, &format!("{} / {kind}", scn.name));
     let mut fault = None;
@@ -604,7 +647,9 @@ fn simulate_into<C: Controller + Reporting>(
         if k == 0 {
             sim.set_divergence_bound(neurotrack_core::divergence_bound(bbox, rec.e.norm()));
         }
-        acc.push_error(rec.t, rec.e.norm());
+        let (lateral, heading) =
+            neurotrack_core::error::path_errors_lanes(&rec.pose.into(), &rec.r, rec.r.theta_d);
+        acc.push_errors(rec.t, rec.e.norm(), lateral, heading);
         diag.push(&rec);
         if let Some(sink) = sink.as_deref_mut() {
             sink.push(&Row::from_record(&rec));
@@ -612,7 +657,7 @@ fn simulate_into<C: Controller + Reporting>(
         if k == n_steps {
             break;
         }
-        acc.push_input(rec.input.v, rec.input.omega, scn.dt);
+        acc.push_applied(rec.input.v, rec.input.omega, scn.dt, rec.saturated);
         if let Err(f) = sim.advance() {
             fault = Some(f);
             break;

@@ -9,6 +9,7 @@ fn opts(force: bool) -> PaperOptions {
     PaperOptions {
         duration: Some(2.0),
         force,
+        robot: None,
         cancel: None,
     }
 }

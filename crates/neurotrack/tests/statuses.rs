@@ -274,16 +274,13 @@ fn csv_writers_never_write_non_finite_values() {
         controller: ControllerKind::C30,
         params: vec![],
         status: RunStatus::Diverged,
-        metrics: [
-            Some(f64::NAN),
-            Some(f64::INFINITY),
-            Some(1.0),
-            None,
-            None,
-            None,
-            None,
-            None,
-        ],
+        metrics: {
+            let mut m = [None; neurotrack_core::N_METRICS];
+            m[0] = Some(f64::NAN);
+            m[1] = Some(f64::INFINITY);
+            m[2] = Some(1.0);
+            m
+        },
         message: None,
     };
     let csv = String::from_utf8(neurotrack::sweep::runs_csv(&[], &[row]).unwrap()).unwrap();

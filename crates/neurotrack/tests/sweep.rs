@@ -258,7 +258,7 @@ duration = 2.0
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "sample,controller,controllers.c30.kx,initial_pose.x,status,rms_e,max_e,iae,ise,itae,effort,tv_omega_per_s,final_e,message"
+        "sample,controller,controllers.c30.kx,initial_pose.x,status,rms_e,max_e,iae,ise,itae,effort,tv_omega_per_s,final_e,rms_lateral,max_lateral,rms_heading,max_heading,saturation_fraction,isj_v,isj_omega,message"
     );
     // The last path varies fastest; integers stay integers.
     let cells: Vec<(String, String)> = lines
@@ -289,16 +289,7 @@ duration = 2.0
         let direct = neurotrack::run(&scn, r.controller, Default::default()).unwrap();
         assert_eq!(r.status, direct.status);
         let m = direct.metrics;
-        let want = [
-            m.rms_e,
-            m.max_e,
-            m.iae,
-            m.ise,
-            m.itae,
-            m.effort,
-            m.tv_omega_per_s,
-            m.final_e,
-        ];
+        let want = m.values();
         assert_eq!(r.metrics, want, "sample {} {}", r.sample, r.controller);
     }
     // The values matter: x changes every controller's metrics, kx only c30's.
@@ -591,16 +582,7 @@ fn check_rows_against_direct_runs(s: &SweepSpec, o: &neurotrack::sweep::SweepOut
             Ok(d) => {
                 assert_eq!(r.status, d.status, "sample {} {}", r.sample, r.controller);
                 let m = d.metrics;
-                let want = [
-                    m.rms_e,
-                    m.max_e,
-                    m.iae,
-                    m.ise,
-                    m.itae,
-                    m.effort,
-                    m.tv_omega_per_s,
-                    m.final_e,
-                ];
+                let want = m.values();
                 assert_eq!(r.metrics, want, "sample {} {}", r.sample, r.controller);
             }
             Err(e) => assert_eq!(
@@ -881,4 +863,45 @@ duration = 20.0
     assert!(seen.contains(&RunStatus::NotTracking), "{seen:?}");
     assert!(seen.contains(&RunStatus::Ok), "{seen:?}");
     assert!(lanes.summaries[0].statuses[&RunStatus::NotTracking] > 0);
+}
+
+#[test]
+fn a_robot_on_the_sweep_is_recorded_and_shards_with_another_robot_do_not_merge() {
+    let text = MC.replace(
+        r#"controllers = ["dnn-ism", "c30"]"#,
+        r#"controllers = ["c30"]"#,
+    );
+    let on_robot = text.replace(
+        "duration = 2.0",
+        "duration = 2.0\nrobot = \"turtlebot3-burger\"",
+    );
+    let s = spec(&on_robot);
+    assert_eq!(
+        s.base_table.get("robot").and_then(|v| v.as_str()),
+        Some("turtlebot3-burger")
+    );
+    // The paper's lemniscate asks up to 0.47 m/s of a 0.22 m/s robot: saturated, which the
+    // robot-less sweep never is.
+    let o = run(&s, 1, Some((0, 2)));
+    assert!(o
+        .rows
+        .iter()
+        .all(|r| r.metric("saturation_fraction").unwrap() > 0.5));
+    let plain = run(&spec(&text), 1, Some((1, 2)));
+    assert!(plain
+        .rows
+        .iter()
+        .all(|r| r.metric("saturation_fraction") == Some(0.0)));
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    write_outputs(&a, &o).unwrap();
+    write_outputs(&b, &plain).unwrap();
+    let e = merge(&[a, b], &dir.path().join("m")).unwrap_err();
+    assert!(e.to_string().contains("not the same sweep"), "{e}");
+    // An unknown robot is refused naming the field.
+    let bad = text.replace(
+        "duration = 2.0",
+        "duration = 2.0\nrobot = \"no-such-robot\"",
+    );
+    assert!(config_field(&bad).contains("robot"));
 }

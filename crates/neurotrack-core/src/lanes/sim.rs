@@ -5,7 +5,7 @@ use super::{Real, MAX_LANES};
 use crate::controllers::Fault;
 use crate::controllers::{LaneContext, LaneController, LaneFaults};
 use crate::disturbance::{Disturbance, MAX_SINES};
-use crate::error::tracking_error_lanes as tracking_error;
+use crate::error::{path_errors_lanes, tracking_error_lanes as tracking_error};
 use crate::identifier::BarrierCrossed;
 use crate::math::{sin_cos, Mask};
 use crate::metrics::{Metrics, MetricsAccumulator};
@@ -180,6 +180,9 @@ pub struct LaneRecord<T> {
     /// The controller's last command (`input` without a robot; with one, before the delay and
     /// the limits).
     pub commanded: LaneInput<T>,
+    /// The lanes whose `input` a limit changed (the scenario's saturation or the robot's
+    /// limits), as a bit mask.
+    pub saturated: u64,
     /// `(d1(t_k), d2(t_k))`.
     pub d: Vector2<T>,
 }
@@ -214,6 +217,8 @@ struct Commanded<T, H> {
     ctrl_input: LaneInput<T>,
     /// The controller's last command.
     commanded: LaneInput<T>,
+    /// The lanes whose `input` a limit changed.
+    saturated: u64,
     hold: H,
     /// The context of the states' first RK4 stage.
     ctx: LaneContext<T>,
@@ -244,9 +249,11 @@ pub struct LaneSimulator<T: Real, P: Path, C: LaneController<T>> {
 #[derive(Clone, Copy)]
 struct RobotState<T, H> {
     in_flight: InFlight<T>,
-    /// The command on the wheels, and the step at which it was applied.
+    /// The command on the wheels, the step at which it was applied, and the lanes in which a
+    /// limit changed it.
     applied: LaneInput<T>,
     applied_at: u64,
+    saturated: u64,
     /// The last sample's context, hold data and command.
     last: Option<(LaneContext<T>, H, LaneInput<T>)>,
 }
@@ -375,6 +382,7 @@ impl<T: Real, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
                     omega: T::zero(),
                 },
                 applied_at: 0,
+                saturated: 0,
                 last: None,
             },
         }
@@ -530,11 +538,12 @@ impl<T: Real, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
         }
         let cmd = match self.cfg.robot {
             None => {
-                let (input, hold) = self.command(t, &ctx);
+                let (input, hold, saturated) = self.command(t, &ctx);
                 Commanded {
                     input,
                     ctrl_input: input,
                     commanded: input,
+                    saturated,
                     hold,
                     ctx,
                     ctrl_held: false,
@@ -567,23 +576,27 @@ impl<T: Real, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
             e,
             input: cmd.input,
             commanded: cmd.commanded,
+            saturated: cmd.saturated,
             d,
         }
     }
 
-    /// The controller sampled at `c`: its command (saturated as `cfg.saturation` says) and
-    /// hold data; the lanes whose sample fails are retired.
+    /// The controller sampled at `c`: its command (saturated as `cfg.saturation` says), hold
+    /// data and the lanes that the saturation changed; the lanes whose sample fails are retired.
     #[inline(always)]
-    fn command(&mut self, t: f64, c: &LaneContext<T>) -> (LaneInput<T>, C::Hold) {
+    fn command(&mut self, t: f64, c: &LaneContext<T>) -> (LaneInput<T>, C::Hold, u64) {
         let mut faults = self.stops.faults(T::LANES);
         let (mut u, hold) = self.controller.sample(c, &self.ctrl, &mut faults);
         self.stops
             .retire_faults(&faults, self.k, t, Quantity::Input);
+        let mut saturated = 0;
         if let Some((vm, wm)) = self.cfg.saturation {
+            let raw = u;
             u = u.saturate(vm, wm);
+            saturated = u.changed_bits(&raw);
         }
         self.retire(!u.finite_bits(), t, non_finite(Quantity::Input));
-        (u, hold)
+        (u, hold, saturated)
     }
 
     /// The step's command with a robot layer: the controller samples the quantised measurement
@@ -607,19 +620,23 @@ impl<T: Real, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
                     let m = quantise_pose(&ctx.pose, &robot.pose_quantum);
                     LaneContext::new(t, m, sin_cos(m.theta), ctx.r, ctx.theta_d)
                 };
-                let (u, hold) = self.command(t, &c);
-                self.robot.in_flight.send(k + u64::from(robot.delay), u);
+                let (u, hold, saturated) = self.command(t, &c);
+                self.robot
+                    .in_flight
+                    .send(k + u64::from(robot.delay), u, saturated);
                 self.robot.last = Some((c, hold, u));
                 (c, hold, u)
             }
         };
         let rs = &mut self.robot;
-        if let Some(u) = rs.in_flight.arrived(k) {
+        if let Some((u, saturated)) = rs.in_flight.arrived(k) {
             let since = (k - rs.applied_at) as f64 * self.cfg.dt;
             rs.applied = limit_command(robot, u, rs.applied, since);
             rs.applied_at = k;
+            rs.saturated = saturated | rs.applied.changed_bits(&u);
         }
         let input = rs.applied;
+        let saturated = rs.saturated;
         self.retire(!input.finite_bits(), t, non_finite(Quantity::Input));
         Commanded {
             input,
@@ -628,6 +645,7 @@ impl<T: Real, P: Path, C: LaneController<T>> LaneSimulator<T, P, C> {
                 StatesInput::Computed => commanded,
             },
             commanded,
+            saturated,
             hold,
             // The states' first stage: the sample's context, or the measurement of this step.
             ctx: if robot.held_measurement || sampled_now {
@@ -759,7 +777,9 @@ impl LaneRunner {
     ) -> Option<[LaneOutcome; MAX_LANES]> {
         let n = self.n_steps;
         let dt = sim.cfg.dt;
-        let mut acc = [MetricsAccumulator::new(self.window_start); MAX_LANES];
+        let period = sim.cfg.robot.map_or(1, |r| r.period);
+        let mut acc =
+            [MetricsAccumulator::new(self.window_start).with_control_period(period); MAX_LANES];
         let lanes = |bits: u64| (0..T::LANES).filter(move |i| bits & (1 << i) != 0);
         for k in 0..=n {
             if sim.live() == 0 {
@@ -775,14 +795,16 @@ impl LaneRunner {
                 }
                 sim.set_divergence_bounds(bound);
             }
+            let (lateral, heading) = path_errors_lanes(&rec.pose, &rec.r, rec.theta_d);
             for i in lanes(ok) {
-                acc[i].push_error(rec.t, e_norm.lane(i));
+                acc[i].push_errors(rec.t, e_norm.lane(i), lateral.lane(i), heading.lane(i));
             }
             if k == n {
                 break;
             }
             for i in lanes(ok) {
-                acc[i].push_input(rec.input.v.lane(i), rec.input.omega.lane(i), dt);
+                let (v, omega) = (rec.input.v.lane(i), rec.input.omega.lane(i));
+                acc[i].push_applied(v, omega, dt, rec.saturated & (1 << i) != 0);
             }
             sim.advance();
             if k % 4096 == 4095 && !poll(4096) {

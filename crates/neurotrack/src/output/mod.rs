@@ -96,13 +96,18 @@ pub const OUTPUT_FILES: &[&str] = &[
     "summary.md",
     "sweep.json",
     "report.html",
+    "verdicts.json",
+    "verdicts.md",
 ];
 
 /// Whether `name` is a file name neurotrack writes: one of [`OUTPUT_FILES`], or a figure
-/// `fig*.svg`, `fig*.png`, `compare_*.svg`, `compare_*.png`.
+/// `fig*.svg`, `fig*.png`, `compare_*.svg`, `compare_*.png`, `robot_check_*.svg`,
+/// `robot_check_*.png`.
 pub fn is_output_name(name: &str) -> bool {
     OUTPUT_FILES.contains(&name)
-        || ((name.starts_with("fig") || name.starts_with("compare_"))
+        || ((name.starts_with("fig")
+            || name.starts_with("compare_")
+            || name.starts_with("robot_check_"))
             && (name.ends_with(".svg") || name.ends_with(".png"))
             && !name.contains(['/', '\\']))
 }
@@ -146,6 +151,8 @@ pub enum Command {
     Sweep,
     /// `neurotrack merge`.
     Merge,
+    /// `neurotrack robot-check`.
+    RobotCheck,
 }
 
 impl Command {
@@ -157,6 +164,7 @@ impl Command {
             Command::Compare => "compare",
             Command::Sweep => "sweep",
             Command::Merge => "merge",
+            Command::RobotCheck => "robot-check",
         }
     }
 }
@@ -169,9 +177,11 @@ pub(crate) fn writers_of(name: &str) -> &'static [Command] {
         "timeseries.csv" => &[Run],
         "metrics.json" => &[Run, Paper, Compare],
         "metrics.md" => &[Paper, Compare],
-        "report.html" => &[Paper],
+        "report.html" => &[Paper, RobotCheck],
+        "verdicts.json" | "verdicts.md" => &[RobotCheck],
         "runs.csv" | "summary.json" | "summary.md" | "sweep.json" => &[Sweep, Merge],
         n if is_output_name(n) && n.starts_with("compare_") => &[Compare],
+        n if is_output_name(n) && n.starts_with("robot_check_") => &[RobotCheck],
         n if is_output_name(n) => &[Paper],
         _ => &[],
     }

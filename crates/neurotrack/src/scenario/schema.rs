@@ -173,6 +173,17 @@ impl ReferenceCfg {
             | ReferenceCfg::Sine { time_scale, .. } => *time_scale,
         }
     }
+
+    /// The `time_scale` of whichever variant, to set it.
+    pub fn time_scale_mut(&mut self) -> &mut f64 {
+        match self {
+            ReferenceCfg::Lissajous { time_scale, .. }
+            | ReferenceCfg::Circle { time_scale, .. }
+            | ReferenceCfg::Line { time_scale, .. }
+            | ReferenceCfg::Waypoints { time_scale, .. }
+            | ReferenceCfg::Sine { time_scale, .. } => time_scale,
+        }
+    }
 }
 
 /// One sinusoid of a disturbance.

@@ -14,6 +14,7 @@ use neurotrack_core::controllers::DnnIsm;
 use neurotrack_core::lanes::kernel::{BatchControllers, BatchEnd};
 use neurotrack_core::lanes::{LaneOutcome, LaneRunner, MAX_LANES};
 use neurotrack_core::SimConfig;
+use neurotrack_core::N_METRICS;
 
 /// How many runs a sweep steps at once per thread.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -129,7 +130,9 @@ fn batch<C: Clone>(
     for (j, (scn, checked)) in runs.iter().enumerate() {
         match build(scn, checked) {
             Ok(ctl) => lanes.push((j, ctl, scn.sim_config().expect("validated by check()"))),
-            Err(e) => outcomes[j] = Some((RunStatus::Invalid, [None; 8], Some(e.to_string()))),
+            Err(e) => {
+                outcomes[j] = Some((RunStatus::Invalid, [None; N_METRICS], Some(e.to_string())))
+            }
         }
     }
     if let Some(last) = lanes.last().cloned() {

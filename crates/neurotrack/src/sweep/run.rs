@@ -16,6 +16,7 @@ use crate::progress::Progress;
 use crate::runner::{run_checked, MetricsJson, RunOptions};
 use crate::scenario::{Checked, ScanCache, Scenario};
 use crate::status::RunStatus;
+use neurotrack_core::N_METRICS;
 
 /// Options of [`run_sweep`].
 #[derive(Clone, Copy)]
@@ -86,21 +87,11 @@ impl Progress for CancelOnly<'_> {
 }
 
 /// A run's status, metrics (in [`super::METRICS`] order) and message.
-pub(super) type Outcome = (RunStatus, [Option<f64>; 8], Option<String>);
+pub(super) type Outcome = (RunStatus, [Option<f64>; N_METRICS], Option<String>);
 
 /// A run's outcome from its status, metrics and message (an empty message is none).
 pub(super) fn outcome_of(status: RunStatus, m: &MetricsJson, message: Option<String>) -> Outcome {
-    let metrics = [
-        m.rms_e,
-        m.max_e,
-        m.iae,
-        m.ise,
-        m.itae,
-        m.effort,
-        m.tv_omega_per_s,
-        m.final_e,
-    ];
-    (status, metrics, message.filter(|s| !s.is_empty()))
+    (status, m.values(), message.filter(|s| !s.is_empty()))
 }
 
 fn run_one(
@@ -124,7 +115,7 @@ fn run_one(
     Ok(match res {
         Ok(Ok(r)) => outcome_of(r.status, &r.metrics, r.message),
         Ok(Err(Error::Cancelled)) => return Err(Error::Cancelled),
-        Ok(Err(e)) => (RunStatus::Invalid, [None; 8], Some(e.to_string())),
+        Ok(Err(e)) => (RunStatus::Invalid, [None; N_METRICS], Some(e.to_string())),
         Err(p) => panicked(p.as_ref()),
     })
 }
@@ -136,7 +127,7 @@ fn panicked(p: &(dyn std::any::Any + Send)) -> Outcome {
         .cloned()
         .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
         .unwrap_or_else(|| "panic".into());
-    (RunStatus::Panicked, [None; 8], Some(msg))
+    (RunStatus::Panicked, [None; N_METRICS], Some(msg))
 }
 
 /// The validation of one sample's scenario, per controller.
@@ -208,10 +199,13 @@ fn chunk_outcomes(
             Ok((scn, checks)) => match checks.for_controller(c) {
                 Ok(checked) => runnable.push((j, (scn, checked))),
                 Err(msg) => {
-                    outcomes[j] = Some((RunStatus::Invalid, [None; 8], Some(msg.to_string())))
+                    outcomes[j] =
+                        Some((RunStatus::Invalid, [None; N_METRICS], Some(msg.to_string())))
                 }
             },
-            Err(e) => outcomes[j] = Some((RunStatus::Invalid, [None; 8], Some(e.to_string()))),
+            Err(e) => {
+                outcomes[j] = Some((RunStatus::Invalid, [None; N_METRICS], Some(e.to_string())))
+            }
         }
     }
     let runs: Vec<BatchRun> = runnable.iter().map(|(_, r)| *r).collect();
@@ -291,7 +285,10 @@ pub fn run_sweep(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepOutcome> 
         Some(k) => k,
         None => LaneKernel::detect(),
     };
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .stack_size(limits::WORKER_STACK_BYTES)
+        .build()?;
     let samples: Vec<usize> = (shard.0..spec.n_samples()).step_by(shard.1).collect();
     let controllers = spec.controllers();
     let progress = opts.progress;

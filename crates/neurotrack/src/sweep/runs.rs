@@ -5,19 +5,12 @@ use crate::controllers::ControllerKind;
 use crate::error::{Error, Result};
 use crate::output::printable;
 use crate::status::RunStatus;
+use neurotrack_core::N_METRICS;
 use std::path::Path;
 
-/// The metrics of a run, in column order of `runs.csv`.
-pub const METRICS: [&str; 8] = [
-    "rms_e",
-    "max_e",
-    "iae",
-    "ise",
-    "itae",
-    "effort",
-    "tv_omega_per_s",
-    "final_e",
-];
+/// The metrics of a run, in column order of `runs.csv` (the names of
+/// [`Metrics::NAMES`](neurotrack_core::Metrics::NAMES)).
+pub const METRICS: [&str; N_METRICS] = neurotrack_core::Metrics::NAMES;
 
 /// One row of `runs.csv`.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,7 +25,7 @@ pub struct RunRow {
     /// `panicked` (a bug: the run panicked).
     pub status: RunStatus,
     /// The metrics, in [`METRICS`] order (`None` when not defined).
-    pub metrics: [Option<f64>; 8],
+    pub metrics: [Option<f64>; N_METRICS],
     /// Diagnosis when status is not ok.
     pub message: Option<String>,
 }
@@ -136,11 +129,11 @@ pub(super) fn parse_runs_from<R: std::io::Read>(
                     })
             })
             .collect::<Result<Vec<_>>>()?;
-        let mut metrics = [None; 8];
+        let mut metrics = [None; N_METRICS];
         for (k, m) in metrics.iter_mut().enumerate() {
             *m = parse_metric(&rec[3 + np + k], METRICS[k]).map_err(|m| row_err(&m))?;
         }
-        let message = &rec[3 + np + 8];
+        let message = &rec[3 + np + N_METRICS];
         let field = |name: &str, cell: &str| {
             row_err(&format!(
                 "field `{name}`: unknown {name} `{}`",

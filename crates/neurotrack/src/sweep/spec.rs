@@ -30,6 +30,10 @@ pub struct SweepFile {
     /// Override of the scenario's duration, s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub duration: Option<f64>,
+    /// A robot preset put under the base scenario's robot (as `run --robot`): `robot = "NAME"`,
+    /// or the `preset` of the base's `[robot]` table, whose own fields still win.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
     /// Grid: parameter path -> list of values (cartesian product).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub grid: Option<BTreeMap<String, Vec<toml::Value>>>,
@@ -95,6 +99,19 @@ impl SweepSpec {
         Self::from_toml_str_named(&text, dir, &path.display().to_string())
     }
 
+    /// Load a sweep file with its `robot` set to `robot` when given (`sweep --robot NAME`).
+    pub fn from_file_with_robot(path: &Path, robot: Option<&str>) -> Result<Self> {
+        let text =
+            crate::limits::read_input_text(path, crate::limits::MAX_CONFIG_BYTES, "a sweep file")?;
+        let dir = path.parent().unwrap_or(Path::new(""));
+        let what = path.display().to_string();
+        let mut file: SweepFile = toml::from_str(&text).map_err(|e| Error::parse(&what, e))?;
+        if let Some(name) = robot {
+            file.robot = Some(name.to_string());
+        }
+        Self::from_sweep_file(file, dir)
+    }
+
     /// Parse a sweep from TOML text; `base_dir` resolves a relative `scenario` path.
     pub fn from_toml_str(text: &str, base_dir: &Path) -> Result<Self> {
         Self::from_toml_str_named(text, base_dir, "sweep")
@@ -152,7 +169,19 @@ impl SweepSpec {
             }
             base_table.insert("duration".into(), toml::Value::Float(d));
         }
+        if let Some(name) = &file.robot {
+            match base_table.get_mut("robot") {
+                Some(toml::Value::Table(t)) => {
+                    t.insert("preset".into(), toml::Value::String(name.clone()));
+                }
+                _ => {
+                    base_table.insert("robot".into(), toml::Value::String(name.clone()));
+                }
+            }
+        }
         let base = Scenario::from_table(base_table.clone(), &what)?;
+        // A robot preset's name is resolved now (an unknown one is refused before any sample).
+        base.robot_cfg()?;
         // O(1): a base whose duration / dt is not a whole number of steps, or too many steps per
         // run, is refused before any sample is made.
         crate::runner::check_steps(&base)?;

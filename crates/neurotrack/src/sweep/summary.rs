@@ -395,7 +395,11 @@ mod tests {
             controller: ControllerKind::C30,
             params: vec![ParamValue::Float(sample as f64 / 10.0)],
             status: status.parse().unwrap(),
-            metrics: [rms, None, None, None, None, None, None, None],
+            metrics: {
+                let mut m = [None; neurotrack_core::N_METRICS];
+                m[0] = rms;
+                m
+            },
             message: None,
         };
         let c = vec![ControllerKind::C30];
