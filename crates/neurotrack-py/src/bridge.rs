@@ -524,17 +524,61 @@ pub fn paper(
     out: &Path,
     duration: Option<f64>,
     force: bool,
+    robot: Option<String>,
     progress: &dyn Progress,
 ) -> Result<PaperOutcome, Error> {
     let token = neurotrack::output::CancelToken::new();
     let opts = PaperOptions {
         duration,
         force,
-        robot: None,
+        robot,
         cancel: Some(token.clone()),
     };
+    cancellable(&token, progress, || {
+        neurotrack::design::paper_with_design(out, &opts)
+    })
+}
+
+/// `neurotrack robot-check`: the check's JSON (verdicts.json's text).
+pub fn robot_check(
+    scn: &Scenario,
+    out: &Path,
+    controllers: Option<Vec<String>>,
+    force: bool,
+    progress: &dyn Progress,
+) -> Result<String, Error> {
+    let controllers = controllers
+        .map(|names| {
+            names
+                .iter()
+                .map(|n| n.parse())
+                .collect::<Result<Vec<_>, _>>()
+        })
+        .transpose()?;
+    let token = neurotrack::output::CancelToken::new();
+    let opts = neurotrack::RobotCheckOptions {
+        controllers,
+        force,
+        cancel: Some(token.clone()),
+    };
+    let check = cancellable(&token, progress, || {
+        neurotrack::robot_check(scn, out, &opts)
+    })?;
+    serde_json::to_string(&check).map_err(|e| Error::Json {
+        what: "verdicts".into(),
+        source: e,
+    })
+}
+
+/// `work` on a worker thread, `token` cancelled as soon as `progress` asks (checked every
+/// 10 ms); a panic of the worker is resumed on this thread.
+fn cancellable<T: Send>(
+    token: &neurotrack::output::CancelToken,
+    progress: &dyn Progress,
+    work: impl FnOnce() -> Result<T, Error> + Send,
+) -> Result<T, Error> {
     std::thread::scope(|s| {
-        let worker = s.spawn(|| neurotrack::design::paper_with_design(out, &opts));
+        let worker = s.spawn(work);
         while !worker.is_finished() {
             if progress.cancelled() {
                 token.cancel();

@@ -744,15 +744,16 @@ type PaperRuns = (Vec<(String, String)>, Vec<String>);
 
 /// `neurotrack paper`: `(runs as (label, metrics JSON), findings)`.
 #[pyfunction]
-#[pyo3(signature = (out_dir, force=false, duration=None))]
+#[pyo3(signature = (out_dir, force=false, duration=None, robot=None))]
 fn paper(
     py: Python<'_>,
     out_dir: PathBuf,
     force: bool,
     duration: Option<f64>,
+    robot: Option<String>,
 ) -> PyResult<PaperRuns> {
     let outcome = detach_cancellable(py, |progress| {
-        bridge::paper(&out_dir, duration, force, progress)
+        bridge::paper(&out_dir, duration, force, robot.clone(), progress)
     })?;
     let runs = outcome
         .runs
@@ -760,6 +761,23 @@ fn paper(
         .map(|r| (r.label.clone(), bridge::metrics_json(&r.run)))
         .collect();
     Ok((runs, outcome.findings))
+}
+
+/// `neurotrack robot-check`: verdicts.json's text.
+#[pyfunction]
+#[pyo3(signature = (scenario, out_dir, controllers=None, force=false))]
+fn robot_check(
+    py: Python<'_>,
+    scenario: PyRef<'_, PyScenario>,
+    out_dir: PathBuf,
+    controllers: Option<Vec<String>>,
+    force: bool,
+) -> PyResult<String> {
+    let scn = scenario.inner.clone();
+    drop(scenario);
+    detach_cancellable(py, |progress| {
+        bridge::robot_check(&scn, &out_dir, controllers.clone(), force, progress)
+    })
 }
 
 /// A controller built from a scenario, stepped by a robot program (e.g. an rclpy node).
@@ -949,5 +967,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(design, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(paper, m)?)?;
+    m.add_function(wrap_pyfunction!(robot_check, m)?)?;
     Ok(())
 }

@@ -63,6 +63,7 @@ __all__ = [
     "design",
     "paper",
     "presets",
+    "robot_check",
     "run",
     "sweep",
 ]
@@ -318,22 +319,45 @@ def paper(
     out_dir: Union[str, "os.PathLike[str]"],
     force: bool = False,
     duration: Optional[float] = None,
+    robot: Optional[str] = None,
 ) -> Dict[str, Any]:
     """Reproduce the paper into ``out_dir``, as ``neurotrack paper --out OUT_DIR`` does.
 
     Writes report.html, metrics.json, metrics.md and Figures 2-7 under the CLI's output-folder
     rules (a folder holding files neurotrack did not write is refused unless ``force``).
-    Returns ``{"runs": {label: metrics dict}, "findings": [str]}``.
+    Returns ``{"runs": {label: metrics dict}, "findings": [str]}``. ``robot`` puts a robot
+    preset between every run's controller and plant (``paper --robot NAME``).
 
     The GIL is released. Ctrl-C on the main thread raises KeyboardInterrupt once the runs have
     stopped (within 4096 steps; the LMI design that comes first, about a second, is not
     interrupted); nothing is written then and the folder keeps its previous set.
     """
-    runs, findings = _native.paper(os.fspath(out_dir), force, duration)
+    runs, findings = _native.paper(os.fspath(out_dir), force, duration, robot)
     return {
         "runs": {label: _json.loads(text) for label, text in runs},
         "findings": list(findings),
     }
+
+
+def robot_check(
+    scenario: Scenario,
+    out_dir: Union[str, "os.PathLike[str]"],
+    controllers: Optional[List[str]] = None,
+    force: bool = False,
+) -> Dict[str, Any]:
+    """Will it run on my robot? ``neurotrack robot-check`` on ``scenario``, which has a robot
+    (``scenario.set("robot", "turtlebot3-burger")`` or a ``[robot]`` table).
+
+    Every controller (or those named) at control periods of dt, 10, 20 and 50 ms, with no delay
+    and with a delay of one period, on the reference as it is and time-scaled to fit the robot.
+    Writes verdicts.json, verdicts.md, robot_check_rms_e.svg/.png and report.html into
+    ``out_dir`` under the CLI's output-folder rules, and returns verdicts.json as a dict:
+    ``robot``, ``limits``, ``time_scale`` (``factor``, ``time_scale``, ``limit``, the peaks),
+    ``periods_s`` and ``verdicts`` (one dict per cell). The GIL is released; Ctrl-C stops it.
+    """
+    text = _native.robot_check(scenario, os.fspath(out_dir), controllers, force)
+    result: Dict[str, Any] = _json.loads(text)
+    return result
 
 
 def _scenario_from_toml(text: str) -> Scenario:

@@ -177,9 +177,26 @@ def sweep(
     ``lane_math`` ``"exact"`` or ``"vector"``. ``jobs`` above the runs of the shard or 4 per
     available core is lowered to that, with a RuntimeWarning."""
 
-def paper(out_dir: _Path, force: bool = False, duration: Optional[float] = None) -> Dict[str, Any]:
+def paper(
+    out_dir: _Path,
+    force: bool = False,
+    duration: Optional[float] = None,
+    robot: Optional[str] = None,
+) -> Dict[str, Any]:
     """Reproduce the paper into ``out_dir`` (the CLI's output-folder rules; GIL released,
-    Ctrl-C raises KeyboardInterrupt once the runs stop, and nothing is written)."""
+    Ctrl-C raises KeyboardInterrupt once the runs stop, and nothing is written); ``robot`` puts
+    a robot preset between every run's controller and plant."""
+
+def robot_check(
+    scenario: Scenario,
+    out_dir: _Path,
+    controllers: Optional[List[str]] = None,
+    force: bool = False,
+) -> Dict[str, Any]:
+    """``neurotrack robot-check`` on a scenario with a robot: every controller at control
+    periods of dt, 10, 20 and 50 ms, with and without one period of delay, on the reference as
+    it is and time-scaled to fit; writes verdicts.json/.md, the figure and report.html, returns
+    verdicts.json as a dict."""
 
 class ControlLoop:
     """A controller built from a scenario, stepped by a robot program.
