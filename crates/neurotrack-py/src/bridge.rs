@@ -18,7 +18,7 @@ use neurotrack::{ControllerKind, Error, Progress};
 use neurotrack::{PaperOptions, PaperOutcome};
 use neurotrack::{Row, RunOptions, RunResult, SeriesSink};
 use neurotrack_core::controllers::{
-    ApproxLin, Controller, Diagnostics, DnnIsm, Fosm, Kanayama, Maghenem, SuperTwisting,
+    ApproxLin, Controller, Diagnostics, DnnIsm, Fosm, Kanayama, Maghenem, Rpp, SuperTwisting,
 };
 use neurotrack_core::reference::{sample, Path as _, RefSample};
 use neurotrack_core::{ControlLoop, LoopConfig, LoopError};
@@ -610,6 +610,10 @@ pub enum AnyLoop {
     Fosm(ControlLoop<Fosm>),
     /// Approximate linearisation.
     ApproxLin(ControlLoop<ApproxLin>),
+    /// Regulated Pure Pursuit on the scenario's reference.
+    Rpp(Box<ControlLoop<Rpp<neurotrack::RefPath>>>),
+    /// MPC on the scenario's reference.
+    Mpc(Box<ControlLoop<neurotrack::controllers::Mpc<neurotrack::RefPath>>>),
 }
 
 macro_rules! each_loop {
@@ -621,6 +625,8 @@ macro_rules! each_loop {
             AnyLoop::SuperTwisting($l) => $e,
             AnyLoop::Fosm($l) => $e,
             AnyLoop::ApproxLin($l) => $e,
+            AnyLoop::Rpp($l) => $e,
+            AnyLoop::Mpc($l) => $e,
         }
     };
 }
@@ -679,6 +685,16 @@ pub fn control_loop(
         ControllerKind::SuperTwisting => AnyLoop::SuperTwisting(make(c.super_twisting, cfg, bad)?),
         ControllerKind::Fosm => AnyLoop::Fosm(make(c.fosm, cfg, bad)?),
         ControllerKind::ApproxLin => AnyLoop::ApproxLin(make(c.approx_lin, cfg, bad)?),
+        ControllerKind::Rpp => AnyLoop::Rpp(Box::new(make(
+            neurotrack::controllers::rpp(scn)?,
+            cfg,
+            bad,
+        )?)),
+        ControllerKind::Mpc => AnyLoop::Mpc(Box::new(make(
+            neurotrack::controllers::mpc(scn)?,
+            cfg,
+            bad,
+        )?)),
     };
     Ok((lp, kind, warnings))
 }

@@ -32,8 +32,14 @@ def test_metrics_and_series_equal_the_cli(cli, tmp_path, controller):
 
     r = nt.run(nt.Scenario.preset("paper"), controller=controller)
 
-    # Exactly the same keys and the same floats (JSON numbers are printed shortest-round-trip).
-    assert r.metrics == want
+    # Exactly the same keys and the same floats (JSON numbers are printed shortest-round-trip),
+    # but the wall times of mpc's solves, which no two runs share.
+    got = r.metrics
+    if controller == "mpc":
+        for d in (got, want):
+            assert d["mpc"]["max_solve_s"] > 0
+            d["mpc"] = {k: v for k, v in d["mpc"].items() if not k.endswith("_solve_s")}
+    assert got == want
     assert r.status == want["status"] and r.controller == controller
 
     with open(out / "timeseries.csv", newline="") as f:

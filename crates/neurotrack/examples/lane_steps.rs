@@ -69,6 +69,10 @@ fn main() {
         ControllerKind::DnnIsm | ControllerKind::DnnIsmBl | ControllerKind::Ism => {
             BatchControllers::DnnIsm(dnn.as_deref().expect("a DNN controller"))
         }
+        ControllerKind::Rpp | ControllerKind::Mpc => {
+            eprintln!("{kind} has no lane form: sweeps run it one run at a time (examples/steps)");
+            std::process::exit(2);
+        }
     };
     let cfgs = configs(&scn, w);
     let path = scn.path().unwrap();

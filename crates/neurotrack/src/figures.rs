@@ -57,6 +57,8 @@ pub fn controller_style(controller: ControllerKind) -> Style {
         ControllerKind::Kanayama => colors::BROWN,
         ControllerKind::Fosm => colors::MAGENTA,
         ControllerKind::ApproxLin => colors::TEAL,
+        ControllerKind::Rpp => colors::GRAY,
+        ControllerKind::Mpc => colors::BLACK,
     };
     Style {
         color,

@@ -176,6 +176,10 @@ pub struct RunResult {
     /// Switching gain used (ISM controllers).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rho: Option<f64>,
+    /// The QP solves (`mpc`): their number, the failed ones (the last command held) and their
+    /// wall times.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mpc: Option<crate::controllers::MpcReport>,
     /// Validation warnings (serialised in full; displayed short).
     pub warnings: Vec<crate::error::Warning>,
     /// The recorded series (not serialised into metrics.json).
@@ -309,6 +313,10 @@ pub trait Reporting {
     }
     /// The barrier bound `Delta^+`, for DNN controllers.
     fn barrier_bound(&self) -> Option<f64> {
+        None
+    }
+    /// The QP solves, for `mpc`.
+    fn mpc_report(&self) -> Option<crate::controllers::MpcReport> {
         None
     }
 }
@@ -611,6 +619,7 @@ fn simulate_into<C: Controller + Reporting>(
         identification: None,
         sigmoid: None,
         rho: ctl.rho(),
+        mpc: None,
         warnings: Vec::new(),
         series: Vec::new(),
     };
@@ -672,6 +681,7 @@ fn simulate_into<C: Controller + Reporting>(
     }
     progress.finish();
     result.simulated_s = sim.time();
+    result.mpc = sim.controller().mpc_report();
     if let Some(f) = fault {
         result.status = RunStatus::from(&f);
         result.message = Some(f.to_string());

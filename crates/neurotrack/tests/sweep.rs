@@ -765,6 +765,8 @@ fn a_sweep_of_one_gain_works_for_every_controller() {
             ControllerKind::SuperTwisting => ("controllers.super_twisting.k3", 2.5),
             ControllerKind::Fosm => ("controllers.fosm.eps", 0.5),
             ControllerKind::ApproxLin => ("controllers.approx_lin.gains.scheduled.zeta", 0.8),
+            ControllerKind::Rpp => ("controllers.rpp.lookahead_dist", 0.5),
+            ControllerKind::Mpc => ("controllers.mpc.period", 0.01),
         };
         let text = format!(
             "name = \"one-gain\"\nbase = \"paper\"\ncontrollers = [\"{kind}\"]\nduration = 0.5\n[grid]\n\"{path}\" = [{value:?}]\n"
@@ -790,6 +792,8 @@ fn a_sweep_of_one_gain_works_for_every_controller() {
                     a: 4.0,
                 }
             }
+            ControllerKind::Rpp => want.rpp.lookahead_dist = value,
+            ControllerKind::Mpc => want.mpc.period = value,
         }
         assert_eq!(c, want, "{kind}");
     }

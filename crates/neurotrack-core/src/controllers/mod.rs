@@ -13,6 +13,7 @@ mod dnn_ism;
 mod fosm;
 mod kanayama;
 mod lane;
+mod rpp;
 mod super_twisting;
 
 pub use approx_lin::{ApproxLin, ApproxLinGains, LaneApproxLin};
@@ -27,6 +28,7 @@ pub use kanayama::{Kanayama, LaneKanayama};
 pub use lane::{
     LaneContext, LaneControl, LaneController, LaneFaults, LaneState, LaneStateless, Scalar,
 };
+pub use rpp::{Rpp, RppParams, RppStep};
 pub use super_twisting::{LaneSuperTwisting, SuperTwisting};
 
 use crate::identifier::BarrierCrossed;

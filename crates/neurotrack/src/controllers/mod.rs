@@ -10,13 +10,16 @@
 //!    [`dnn_ism::DnnIsmCfg`]), and an empty [`Reporting`] impl or a real one.
 
 pub(crate) mod dnn_ism;
+mod mpc;
+
+pub use mpc::{Mpc, MpcLimits, MpcParams, MpcReport, MAX_HORIZON};
 
 use crate::error::{Error, Result};
 pub use crate::runner::Reporting;
 use crate::runner::SigmoidReport;
 use crate::scenario::{Checked, Scenario};
 use neurotrack_core::controllers::{
-    ApproxLin, ApproxLinGains, Controller, DnnIsm, Fosm, Kanayama, Maghenem, SuperTwisting,
+    ApproxLin, ApproxLinGains, Controller, DnnIsm, Fosm, Kanayama, Maghenem, Rpp, SuperTwisting,
 };
 use neurotrack_core::InvalidParam;
 use serde::{Deserialize, Serialize};
@@ -44,11 +47,16 @@ pub enum ControllerKind {
     Fosm,
     /// Approximate linearisation with the textbook gain schedule (extension, not in the paper).
     ApproxLin,
+    /// Regulated Pure Pursuit as in Nav2 (a practitioners' baseline, not in the paper).
+    Rpp,
+    /// Linear time-varying MPC on the tracking-error model, the robot's limits as constraints
+    /// (a practitioners' baseline, not in the paper).
+    Mpc,
 }
 
 impl ControllerKind {
     /// Every controller, in the order `presets` lists them and `compare` runs them by default.
-    pub const ALL: [ControllerKind; 8] = [
+    pub const ALL: [ControllerKind; 10] = [
         ControllerKind::DnnIsm,
         ControllerKind::DnnIsmBl,
         ControllerKind::Ism,
@@ -57,6 +65,8 @@ impl ControllerKind {
         ControllerKind::SuperTwisting,
         ControllerKind::Fosm,
         ControllerKind::ApproxLin,
+        ControllerKind::Rpp,
+        ControllerKind::Mpc,
     ];
 
     /// The public name (CLI, TOML, outputs).
@@ -70,6 +80,8 @@ impl ControllerKind {
             ControllerKind::SuperTwisting => "super-twisting",
             ControllerKind::Fosm => "fosm",
             ControllerKind::ApproxLin => "approx-lin",
+            ControllerKind::Rpp => "rpp",
+            ControllerKind::Mpc => "mpc",
         }
     }
 
@@ -94,6 +106,12 @@ impl ControllerKind {
             ControllerKind::ApproxLin => {
                 "approximate linearisation, textbook gain schedule (extension)"
             }
+            ControllerKind::Rpp => {
+                "Regulated Pure Pursuit as in Nav2, Macenski et al. 2023 (baseline)"
+            }
+            ControllerKind::Mpc => {
+                "LTV MPC on the tracking-error model, robot limits as constraints (baseline)"
+            }
         }
     }
 
@@ -106,6 +124,8 @@ impl ControllerKind {
             ControllerKind::SuperTwisting => "super_twisting",
             ControllerKind::Fosm => "fosm",
             ControllerKind::ApproxLin => "approx_lin",
+            ControllerKind::Rpp => "rpp",
+            ControllerKind::Mpc => "mpc",
         }
     }
 
@@ -208,6 +228,8 @@ pub fn build<V: WithController>(
         ControllerKind::SuperTwisting => (v.with(kind, c.super_twisting), Vec::new()),
         ControllerKind::Fosm => (v.with(kind, fosm(scn)?), Vec::new()),
         ControllerKind::ApproxLin => (v.with(kind, approx_lin(scn, checked)?), Vec::new()),
+        ControllerKind::Rpp => (v.with(kind, rpp(scn)?), Vec::new()),
+        ControllerKind::Mpc => (v.with(kind, mpc(scn)?), Vec::new()),
     })
 }
 
@@ -220,6 +242,37 @@ pub fn fosm(scn: &Scenario) -> Result<Fosm> {
     check_gains(table, &[("k1", f.k1), ("k2", f.k2), ("beta", f.beta)])?;
     check_gains(table, &[("eps", f.eps)])?;
     Ok(f)
+}
+
+/// The Regulated Pure Pursuit controller of `scn` on its reference's path, validated.
+pub fn rpp(scn: &Scenario) -> Result<Rpp<crate::RefPath>> {
+    let p = scn.controllers.rpp;
+    p.validate().map_err(|e| param_error("rpp", e))?;
+    Ok(Rpp::new(p, scn.path()?))
+}
+
+/// The MPC controller of `scn` on its reference's path, with its robot's limits as
+/// constraints, validated.
+pub fn mpc(scn: &Scenario) -> Result<Mpc<crate::RefPath>> {
+    let p = scn.controllers.mpc;
+    p.validate().map_err(|e| param_error("mpc", e))?;
+    let limits = match scn.robot_cfg()? {
+        None => MpcLimits::NONE,
+        Some(r) => {
+            let inf = |x: Option<f64>| x.unwrap_or(f64::INFINITY);
+            MpcLimits {
+                v_max: inf(r.v_max),
+                omega_max: inf(r.omega_max),
+                a_max: inf(r.a_max),
+                alpha_max: inf(r.alpha_max),
+                wheels: match (r.wheel_radius, r.track_width, r.wheel_speed_max) {
+                    (Some(rad), Some(b), Some(w)) => Some((rad * w, 0.5 * b)),
+                    _ => None,
+                },
+            }
+        }
+    };
+    Ok(Mpc::new(p, limits, scn.path()?))
 }
 
 /// The approximate-linearisation controller of `scn`, validated (its gains, and `a > max
@@ -317,6 +370,7 @@ impl Reporting for Kanayama {}
 impl Reporting for SuperTwisting {}
 impl Reporting for Fosm {}
 impl Reporting for ApproxLin {}
+impl<P> Reporting for Rpp<P> {}
 
 #[cfg(test)]
 mod tests {

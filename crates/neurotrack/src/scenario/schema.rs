@@ -3,7 +3,7 @@
 use crate::controllers::dnn_ism::DnnIsmCfg;
 use crate::controllers::{param_error, ControllerKind};
 use crate::error::Result;
-use neurotrack_core::controllers::{ApproxLin, Fosm, Kanayama, Maghenem, SuperTwisting};
+use neurotrack_core::controllers::{ApproxLin, Fosm, Kanayama, Maghenem, RppParams, SuperTwisting};
 use neurotrack_core::InvalidParam;
 use serde::{Deserialize, Serialize};
 
@@ -412,6 +412,12 @@ pub struct ControllersCfg {
     /// Approximate linearisation (validated when built: its rule depends on the reference).
     #[serde(default, deserialize_with = "over_default")]
     pub approx_lin: ApproxLin,
+    /// Regulated Pure Pursuit (Nav2's parameters).
+    #[serde(default, deserialize_with = "over_default")]
+    pub rpp: RppParams,
+    /// MPC: horizon, period, weights.
+    #[serde(default, deserialize_with = "over_default")]
+    pub mpc: crate::controllers::MpcParams,
 }
 
 /// A section read over `default`: see [`ControllersCfg`].
@@ -471,6 +477,8 @@ impl Default for ControllersCfg {
             super_twisting: SuperTwisting::default(),
             fosm: Fosm::default(),
             approx_lin: ApproxLin::default(),
+            rpp: RppParams::default(),
+            mpc: Default::default(),
         }
     }
 }
@@ -487,6 +495,8 @@ impl ControllersCfg {
             ControllerKind::SuperTwisting => self.super_twisting = Default::default(),
             ControllerKind::Fosm => self.fosm = Default::default(),
             ControllerKind::ApproxLin => self.approx_lin = Default::default(),
+            ControllerKind::Rpp => self.rpp = Default::default(),
+            ControllerKind::Mpc => self.mpc = Default::default(),
         }
     }
 
@@ -505,6 +515,8 @@ impl ControllersCfg {
             ControllerKind::SuperTwisting,
             self.super_twisting.validate(),
         )?;
+        named(ControllerKind::Rpp, self.rpp.validate())?;
+        named(ControllerKind::Mpc, self.mpc.validate())?;
         crate::controllers::check_gain_ranges(self)
     }
 }

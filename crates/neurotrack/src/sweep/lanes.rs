@@ -66,7 +66,7 @@ pub(super) type BatchRun<'a> = (&'a Scenario, &'a Checked);
 /// Run `runs` (at most `kernel.lanes()`) of `kind` as one batch, a partial batch padded with copies of its last
 /// run (whose results are dropped). `None` when they cannot share a batch (different references,
 /// steps, windows or controller structure) or `kind` has no lane form (the one place that says
-/// which controllers have one; today every built-in one has): the caller runs them one at a time. A run whose
+/// which controllers have one: every built-in one but `rpp` and `mpc`): the caller runs them one at a time. A run whose
 /// controller cannot be built is `invalid`, as in a scalar run. Fails only when cancelled.
 pub(super) fn run_batch(
     kind: ControllerKind,
@@ -100,6 +100,9 @@ pub(super) fn run_batch(
         ControllerKind::ApproxLin => {
             batch(runs, k, |c| B::ApproxLin(c), crate::controllers::approx_lin)
         }
+        // Their laws search the reference's path (rpp) or solve a QP (mpc) per lane: no lane
+        // form.
+        ControllerKind::Rpp | ControllerKind::Mpc => None,
     }
 }
 
