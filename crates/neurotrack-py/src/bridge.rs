@@ -2,13 +2,10 @@
 //!
 //! Nothing here knows about Python: the PyO3 layer (`lib.rs`) converts arguments and results,
 //! provides the [`Progress`] whose `cancelled()` reports Ctrl-C, and maps [`Error`] to exceptions.
-//! Runs, designs, sweeps and the paper are the library's own functions; two things are still
-//! written here because the library does not offer them, each marked `LIBRARY GAP`:
-//! 1. a dotted-path setter on a scenario ([`set_paths`]), built on the sweep's `set_path`;
-//! 2. a control loop over a controller chosen at run time ([`control_loop`]): the library's
-//!    `controllers::build` visitor does not require `Send`, which a Python object needs, so the
-//!    control loop validates through `build` (a visitor that builds nothing) and then matches on
-//!    [`ControllerKind`] itself, exhaustively (a new kind does not compile until it has an arm).
+//! Runs, designs, sweeps, the paper and the control loop ([`neurotrack::ScenarioLoop`]) are the
+//! library's own functions; one thing is still written here because the library does not offer
+//! it, marked `LIBRARY GAP`: a dotted-path setter on a scenario ([`set_paths`]), built on the
+//! sweep's `set_path`.
 
 use neurotrack::controllers::{Reporting, WithController};
 use neurotrack::design::{GainSource, ScenarioDesign};
@@ -17,12 +14,9 @@ use neurotrack::sweep::{SweepOptions, SweepOutcome, SweepSpec};
 use neurotrack::{ControllerKind, Error, Progress};
 use neurotrack::{PaperOptions, PaperOutcome};
 use neurotrack::{Row, RunOptions, RunResult, SeriesSink};
-use neurotrack_core::controllers::{
-    ApproxLin, Controller, Diagnostics, DnnIsm, Fosm, Kanayama, Maghenem, Rpp, SuperTwisting,
-};
-use neurotrack_core::reference::{sample, Path as _, RefSample};
-use neurotrack_core::{ControlLoop, LoopConfig, LoopError};
-use neurotrack_core::{Input, Pose};
+use neurotrack_core::controllers::Controller;
+use neurotrack_core::reference::{Path as _, RefSample};
+use neurotrack_core::LoopConfig;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -39,9 +33,12 @@ pub const MAX_VALUE_DEPTH: usize = 32;
 /// [`neurotrack::limits::MAX_CONFIG_BYTES`] bytes, and no value larger than the file could hold
 /// is accepted either.
 pub const MAX_VALUE_UNITS: usize = neurotrack::limits::MAX_CONFIG_BYTES as usize;
-/// The most RK4 sub-steps one `ControlLoop.update` may take, `ceil(max_dt / max_substep)` (the
-/// default configuration takes 5): an update holds the GIL, so its work is bounded.
-pub const MAX_SUBSTEPS_PER_UPDATE: f64 = 10_000.0;
+/// The control loop of any controller: the library's [`neurotrack::ScenarioLoop`].
+pub use neurotrack::ScenarioLoop as AnyLoop;
+/// The most RK4 sub-steps one `ControlLoop.update` may take (an update holds the GIL, so its
+/// work is bounded): the library's.
+pub use neurotrack::MAX_SUBSTEPS_PER_UPDATE;
+pub use neurotrack::{check_loop_config, loop_config};
 /// Worker threads of a sweep per available core: `jobs` above this multiple of the available
 /// parallelism (or above the number of runs) is lowered to it, with a warning.
 pub const JOBS_PER_CORE: usize = 4;
@@ -596,49 +593,11 @@ fn cancellable<T: Send>(
     })
 }
 
-/// A control loop over any controller.
-pub enum AnyLoop {
-    /// DNN + ISM family.
-    DnnIsm(Box<ControlLoop<DnnIsm>>),
-    /// (30).
-    C30(ControlLoop<Maghenem>),
-    /// Kanayama.
-    Kanayama(ControlLoop<Kanayama>),
-    /// Super-twisting.
-    SuperTwisting(ControlLoop<SuperTwisting>),
-    /// First-order sliding mode (FOSM).
-    Fosm(ControlLoop<Fosm>),
-    /// Approximate linearisation.
-    ApproxLin(ControlLoop<ApproxLin>),
-    /// Regulated Pure Pursuit on the scenario's reference.
-    Rpp(Box<ControlLoop<Rpp<neurotrack::RefPath>>>),
-    /// MPC on the scenario's reference.
-    Mpc(Box<ControlLoop<neurotrack::controllers::Mpc<neurotrack::RefPath>>>),
-}
-
-macro_rules! each_loop {
-    ($self:expr, $l:ident => $e:expr) => {
-        match $self {
-            AnyLoop::DnnIsm($l) => $e,
-            AnyLoop::C30($l) => $e,
-            AnyLoop::Kanayama($l) => $e,
-            AnyLoop::SuperTwisting($l) => $e,
-            AnyLoop::Fosm($l) => $e,
-            AnyLoop::ApproxLin($l) => $e,
-            AnyLoop::Rpp($l) => $e,
-            AnyLoop::Mpc($l) => $e,
-        }
-    };
-}
-
 /// How a control loop is configured: the core's [`LoopConfig`] fields.
 pub use neurotrack_core::MeasurementHold;
 
-/// LIBRARY GAP 2: a control loop for the named controller (default: the scenario's) of a
-/// validated scenario, run every `dt` seconds, with the validation warnings of the controller's
-/// build. The controller is validated first by the library's `controllers::build`, as `run`
-/// does (the same fields and rules), with the loop's period `dt` in place of the scenario's
-/// (FOSM's `(k / beta) dt < 2` is a rule on the control period).
+/// A control loop for the named controller (default: the scenario's) of a scenario, run every
+/// `dt` seconds ([`neurotrack::scenario_loop`]), with the validation warnings in full.
 pub fn control_loop(
     scn: &Scenario,
     controller: Option<&str>,
@@ -649,143 +608,18 @@ pub fn control_loop(
         Some(name) => controller_kind(name)?,
         None => scn.controller,
     };
-    check_loop_config(dt, &cfg)?;
-    let checked = scn.check()?;
-    let at_dt = Scenario { dt, ..scn.clone() };
-    let warnings = validate(kind, &at_dt, &checked)?
-        .iter()
-        .map(neurotrack::Warning::full)
-        .collect();
-    let bad = |e: LoopError| {
-        Error::config(
-            "control_loop",
-            format!(
-                "{e} (max_dt = {}, max_substep = {})",
-                cfg.max_dt, cfg.max_substep
-            ),
-        )
-    };
-    fn make<C: Controller>(
-        c: C,
-        cfg: LoopConfig,
-        bad: impl Fn(LoopError) -> Error,
-    ) -> Result<ControlLoop<C>, Error> {
-        ControlLoop::new(c, cfg).map_err(bad)
-    }
-    let c = &scn.controllers;
-    // The same parameters as `neurotrack::controllers::build` gives the simulator; exhaustive,
-    // so a kind added to the library does not compile without its arm here.
-    let lp = match kind {
-        ControllerKind::DnnIsm | ControllerKind::DnnIsmBl | ControllerKind::Ism => {
-            let (ctl, _) = scn.dnn_ism(kind, &checked)?;
-            AnyLoop::DnnIsm(Box::new(make(ctl, cfg, bad)?))
-        }
-        ControllerKind::C30 => AnyLoop::C30(make(c.c30, cfg, bad)?),
-        ControllerKind::Kanayama => AnyLoop::Kanayama(make(c.kanayama, cfg, bad)?),
-        ControllerKind::SuperTwisting => AnyLoop::SuperTwisting(make(c.super_twisting, cfg, bad)?),
-        ControllerKind::Fosm => AnyLoop::Fosm(make(c.fosm, cfg, bad)?),
-        ControllerKind::ApproxLin => AnyLoop::ApproxLin(make(c.approx_lin, cfg, bad)?),
-        ControllerKind::Rpp => AnyLoop::Rpp(Box::new(make(
-            neurotrack::controllers::rpp(scn)?,
-            cfg,
-            bad,
-        )?)),
-        ControllerKind::Mpc => AnyLoop::Mpc(Box::new(make(
-            neurotrack::controllers::mpc(scn)?,
-            cfg,
-            bad,
-        )?)),
-    };
-    Ok((lp, kind, warnings))
-}
-
-/// The rules of a control loop's configuration, before it is built: `dt`, `max_dt` and
-/// `max_substep` finite and > 0, at most [`MAX_SUBSTEPS_PER_UPDATE`] sub-steps per update, and
-/// a saturation of two finite limits > 0.
-pub fn check_loop_config(dt: f64, cfg: &LoopConfig) -> Result<(), Error> {
-    let positive = |field: &str, x: f64| {
-        if x.is_finite() && x > 0.0 {
-            Ok(())
-        } else {
-            Err(Error::config(
-                field,
-                format!("must be finite and > 0 (it is {x})"),
-            ))
-        }
-    };
-    positive("dt", dt)?;
-    positive("max_dt", cfg.max_dt)?;
-    positive("max_substep", cfg.max_substep)?;
-    let substeps = (cfg.max_dt / cfg.max_substep).ceil();
-    // Not NaN: both are finite and > 0 (the ratio may be inf, which is refused).
-    if substeps > MAX_SUBSTEPS_PER_UPDATE {
-        return Err(Error::config(
-            "max_substep",
-            format!(
-                "max_dt / max_substep = {:e} / {:e} = {substeps:e} sub-steps per update, more than the {MAX_SUBSTEPS_PER_UPDATE} allowed: raise max_substep or lower max_dt",
-                cfg.max_dt, cfg.max_substep
-            ),
-        ));
-    }
-    if let Some((v_max, omega_max)) = cfg.saturation {
-        for (name, x) in [("v_max", v_max), ("omega_max", omega_max)] {
-            if !(x.is_finite() && x > 0.0) {
-                return Err(Error::config(
-                    "saturation",
-                    format!("{name} must be finite and > 0 (it is {x}); saturation is (v_max, omega_max)"),
-                ));
-            }
-        }
-    }
-    Ok(())
-}
-
-impl AnyLoop {
-    /// [`ControlLoop::update`].
-    pub fn update(&mut self, t: f64, pose: Pose, r: RefSample) -> Result<Input, LoopError> {
-        each_loop!(self, l => l.update(t, pose, r))
-    }
-    /// [`ControlLoop::reset`].
-    pub fn reset(&mut self) {
-        each_loop!(self, l => l.reset())
-    }
-    /// [`ControlLoop::resume_at`].
-    pub fn resume_at(&mut self, t: f64) {
-        each_loop!(self, l => l.resume_at(t))
-    }
-    /// [`ControlLoop::last_time`].
-    pub fn last_time(&self) -> Option<f64> {
-        each_loop!(self, l => l.last_time())
-    }
-    /// [`ControlLoop::last_input`].
-    pub fn last_input(&self) -> Option<Input> {
-        each_loop!(self, l => l.last_input())
-    }
-    /// [`ControlLoop::config`].
-    pub fn config(&self) -> LoopConfig {
-        each_loop!(self, l => *l.config())
-    }
-    /// The controller's diagnostics of its last sample.
-    pub fn diagnostics(&self) -> Diagnostics {
-        each_loop!(self, l => l.controller().diagnostics())
-    }
-}
-
-/// The default loop configuration for period `dt` ([`LoopConfig::new`]), with the scenario's
-/// saturation.
-pub fn loop_config(scn: &Scenario, dt: f64) -> LoopConfig {
-    LoopConfig {
-        saturation: scn.saturation.map(|s| (s.v_max, s.omega_max)),
-        ..LoopConfig::new(dt)
-    }
+    let (lp, warnings) = neurotrack::scenario_loop(scn, kind, dt, cfg)?;
+    Ok((
+        lp,
+        kind,
+        warnings.iter().map(neurotrack::Warning::full).collect(),
+    ))
 }
 
 /// The reference sample of a scenario at `t` with the given `theta_d` (default: the tangent
 /// angle at `t`, in `(-pi, pi]`).
 pub fn reference_sample(scn: &Scenario, t: f64, theta_d: Option<f64>) -> Result<RefSample, Error> {
-    let path = scn.path()?;
-    let th = theta_d.unwrap_or_else(|| path.eval(t).tangent_angle());
-    Ok(sample(&path, t, th))
+    neurotrack::reference_sample(scn, t, theta_d)
 }
 
 /// `theta_d(0)` of a scenario's reference (the simulator's initial `theta_d`).

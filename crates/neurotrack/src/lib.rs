@@ -97,6 +97,7 @@ mod report;
 mod robot_check;
 mod runner;
 pub mod scenario;
+mod scenario_loop;
 mod spline;
 mod status;
 pub mod sweep;
@@ -120,5 +121,9 @@ pub use runner::{
     MAX_SERIES_ROWS, MAX_STEPS_PER_RUN,
 };
 pub use scenario::Scenario;
+pub use scenario_loop::{
+    check_loop_config, loop_config, reference_sample, scenario_loop, ScenarioLoop,
+    MAX_SUBSTEPS_PER_UPDATE,
+};
 pub use spline::{RefPath, WaypointSpline};
 pub use status::RunStatus;

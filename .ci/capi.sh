@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# The C ABI (crates/neurotrack-capi): the committed header is what cbindgen makes of the crate
+# now (else: run `bash scripts/capi.sh --header`), `scripts/capi.sh` installs the header, the
+# .so, the .a and the .pc file, and the C and C++ examples build with cc and c++ through
+# pkg-config, against the shared and the static library, and run (each fails when its
+# controller does not track). Budget: 5 minutes on 2 cores, most of it installing cbindgen
+# (pinned, --locked) into a temporary root; the library is the tests step's release build.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+if ! command -v pkg-config >/dev/null; then
+  apt-get update -qq && apt-get install -y -qq pkg-config >/dev/null
+fi
+
+CARGO_TARGET_DIR="$tmp/cbindgen-target" cargo install -q cbindgen --version 0.29.4 --locked --root "$tmp/cbindgen"
+"$tmp/cbindgen/bin/cbindgen" -q --config crates/neurotrack-capi/cbindgen.toml --crate neurotrack-capi \
+  --output "$tmp/neurotrack.h"
+if ! diff -u crates/neurotrack-capi/include/neurotrack.h "$tmp/neurotrack.h"; then
+  echo "crates/neurotrack-capi/include/neurotrack.h is stale: run bash scripts/capi.sh --header" >&2
+  exit 1
+fi
+
+bash scripts/capi.sh "$tmp/prefix"
+export PKG_CONFIG_PATH="$tmp/prefix/lib/pkgconfig"
+flags="-Wall -Wextra -Werror"
+# Shared: through pkg-config, run with the library's folder on LD_LIBRARY_PATH.
+cc -std=c11 $flags examples/c/track.c -o "$tmp/track" $(pkg-config --cflags --libs neurotrack) -lm
+c++ -std=c++17 $flags examples/cpp/neurotrack_controller.cpp -o "$tmp/ctl" $(pkg-config --cflags --libs neurotrack)
+LD_LIBRARY_PATH="$tmp/prefix/lib" "$tmp/track"
+LD_LIBRARY_PATH="$tmp/prefix/lib" "$tmp/ctl"
+# Static: the archive and its system libraries (no libneurotrack.so needed at run time), with
+# --gc-sections: the archive holds code the program never calls (Clarabel's f32 LAPACK calls,
+# which only a full link of every section would need).
+cc -std=c11 $flags examples/c/track.c -o "$tmp/track-static" $(pkg-config --cflags neurotrack) \
+  -Wl,--gc-sections "$tmp/prefix/lib/libneurotrack.a" -lpthread -ldl -lm
+"$tmp/track-static" >/dev/null
+if ldd "$tmp/track-static" | grep -q neurotrack; then
+  echo "the static build links libneurotrack.so" >&2
+  exit 1
+fi
+echo "C ABI: header current; C and C++ examples built and run (shared and static)"
