@@ -1,6 +1,6 @@
 //! `neurotrack compare`: one scenario, several controllers, one table and overlay figures.
 
-use crate::controllers::ControllerKind;
+use crate::controllers::{ControllerId, ControllerKind, UserController, UserLaw};
 use crate::error::Result;
 use crate::figures::{self, Drawn};
 use crate::output::{json_bytes, CancelToken, Command, OutputDir};
@@ -26,6 +26,25 @@ pub fn compare(
     compare_with(scn, controllers, dir, force, None)
 }
 
+/// A controller of a comparison: a built-in kind, or your controller under its label
+/// ([`ControllerId::user`](crate::ControllerId::user)).
+pub enum CompareEntry {
+    /// A built-in controller.
+    Builtin(ControllerKind),
+    /// A user controller and its label.
+    User(String, Box<dyn UserController>),
+}
+
+impl CompareEntry {
+    /// The name its run carries.
+    fn id(&self) -> Result<ControllerId> {
+        match self {
+            CompareEntry::Builtin(k) => Ok((*k).into()),
+            CompareEntry::User(label, _) => ControllerId::user(label),
+        }
+    }
+}
+
 /// [`compare`], with a token that stops the write of the output set (its temporaries are
 /// removed and the folder keeps its previous set). A controller named twice is refused; the
 /// scenario is validated before the folder is prepared (nothing is created for an invalid
@@ -37,8 +56,29 @@ pub fn compare_with(
     force: bool,
     cancel: Option<&CancelToken>,
 ) -> Result<Vec<RunResult>> {
-    for (i, c) in controllers.iter().enumerate() {
-        if controllers[..i].contains(c) {
+    let entries = controllers
+        .iter()
+        .map(|k| CompareEntry::Builtin(*k))
+        .collect();
+    compare_all(scn, entries, dir, force, cancel)
+}
+
+/// [`compare_with`] over built-in and user controllers together: every run under its name (a
+/// kind's, or the user label) in metrics.json, metrics.md and the figures. A label that is not
+/// valid or that repeats a name is refused before anything runs.
+pub fn compare_all(
+    scn: &Scenario,
+    entries: Vec<CompareEntry>,
+    dir: &Path,
+    force: bool,
+    cancel: Option<&CancelToken>,
+) -> Result<Vec<RunResult>> {
+    let ids = entries
+        .iter()
+        .map(CompareEntry::id)
+        .collect::<Result<Vec<_>>>()?;
+    for (i, c) in ids.iter().enumerate() {
+        if ids[..i].contains(c) {
             return Err(crate::Error::config(
                 "controllers",
                 format!("`{c}` is named twice"),
@@ -47,7 +87,7 @@ pub fn compare_with(
     }
     let steps = crate::runner::check_steps(scn)?;
     // The series of every controller are held at once: their total is bounded.
-    crate::limits::check_series_total(controllers.len() as u64, steps.saturating_add(1))?;
+    crate::limits::check_series_total(entries.len() as u64, steps.saturating_add(1))?;
     let checked = scn.check()?;
     let out = OutputDir::prepare(dir, Command::Compare, force)?;
     let mut set = out.set();
@@ -55,9 +95,20 @@ pub fn compare_with(
         set.cancel_on(c.clone());
     }
     let opts = RunOptions::default();
-    let runs: Vec<RunResult> = controllers
-        .par_iter()
-        .map(|c| run_checked(scn, &checked, *c, opts))
+    let runs: Vec<RunResult> = entries
+        .into_par_iter()
+        .map(|e| match e {
+            CompareEntry::Builtin(k) => run_checked(scn, &checked, k, opts),
+            CompareEntry::User(label, mut ctl) => {
+                let id = ControllerId::user(&label)?;
+                ctl.reset(scn)
+                    .map_err(|source| crate::Error::UserController {
+                        label: label.clone(),
+                        source,
+                    })?;
+                crate::runner::simulate(scn, id, UserLaw(ctl), opts)
+            }
+        })
         .collect::<Result<_>>()?;
     let drawn: Vec<Drawn> = runs
         .iter()

@@ -77,6 +77,15 @@ pub enum Error {
         #[source]
         source: neurotrack_design::DesignError,
     },
+    /// A user controller refused its reset.
+    #[error("user controller `{}`: {}", printable_text(label), printable_text(&source.to_string()))]
+    UserController {
+        /// Its label.
+        label: String,
+        /// Its error.
+        #[source]
+        source: BoxError,
+    },
     /// The worker threads could not be started.
     #[error("cannot start the worker threads: {0}")]
     ThreadPool(#[from] rayon::ThreadPoolBuildError),

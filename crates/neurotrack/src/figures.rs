@@ -33,7 +33,7 @@ impl<'a> Drawn<'a> {
     pub fn of(label: impl Into<String>, run: &'a RunResult) -> Self {
         Self {
             label: label.into(),
-            style: controller_style(run.controller),
+            style: run_style(&run.controller),
             run,
         }
     }
@@ -63,6 +63,23 @@ pub fn controller_style(controller: ControllerKind) -> Style {
     Style {
         color,
         line: LineStyle::Solid,
+    }
+}
+
+/// The style of a run's controller: a built-in's [`controller_style`]; a user controller's
+/// dashed, in a palette colour chosen by its label (the same label, the same colour).
+pub fn run_style(id: &crate::ControllerId) -> Style {
+    match id {
+        crate::ControllerId::Builtin(k) => controller_style(*k),
+        crate::ControllerId::User(label) => {
+            let h = label
+                .bytes()
+                .fold(0usize, |h, b| h.wrapping_mul(31).wrapping_add(b as usize));
+            Style {
+                color: colors::PALETTE[h % colors::PALETTE.len()],
+                line: LineStyle::Dashed,
+            }
+        }
     }
 }
 

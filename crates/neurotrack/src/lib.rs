@@ -102,8 +102,8 @@ mod spline;
 mod status;
 pub mod sweep;
 
-pub use compare::{compare, compare_with, default_controllers};
-pub use controllers::ControllerKind;
+pub use compare::{compare, compare_all, compare_with, default_controllers, CompareEntry};
+pub use controllers::{ControllerId, ControllerKind, UserController};
 pub use error::{BoxError, Error, Result, Warning};
 pub use paper::{
     compact_toml, reproduce, EnsembleRow, LabelledRun, PaperOptions, PaperOutcome, Spread,
@@ -116,9 +116,9 @@ pub use robot_check::{
     Timing, Verdict, HEADROOM, PERIODS_S,
 };
 pub use runner::{
-    check_steps, run, run_checked, run_into, simulate, BarrierReport, IdentificationReport,
-    MetricsJson, Row, RunOptions, RunResult, SeriesSink, SigmoidReport, MAX_BBOX_SAMPLES,
-    MAX_SERIES_ROWS, MAX_STEPS_PER_RUN,
+    check_steps, run, run_checked, run_into, run_user, simulate, BarrierReport,
+    IdentificationReport, MetricsJson, Row, RunOptions, RunResult, SeriesSink, SigmoidReport,
+    MAX_BBOX_SAMPLES, MAX_SERIES_ROWS, MAX_STEPS_PER_RUN,
 };
 pub use scenario::Scenario;
 pub use scenario_loop::{

@@ -1,7 +1,7 @@
 //! One simulation run of a scenario with a named controller: the loop, the recorded series, the
 //! metrics and the per-controller reports (barrier, identification, sigmoid poles).
 
-use crate::controllers::{ControllerKind, WithController};
+use crate::controllers::{ControllerId, ControllerKind, UserController, UserLaw, WithController};
 use crate::error::{Error, Result};
 use crate::progress::Progress;
 use crate::scenario::{Checked, Scenario};
@@ -143,8 +143,8 @@ pub struct SigmoidReport {
 pub struct RunResult {
     /// Scenario (preset) name.
     pub preset: String,
-    /// Controller.
-    pub controller: ControllerKind,
+    /// Controller: a built-in kind or a user controller's label.
+    pub controller: ControllerId,
     /// Configured horizon, s.
     pub duration_s: f64,
     /// Step, s.
@@ -180,6 +180,9 @@ pub struct RunResult {
     /// wall times.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mpc: Option<crate::controllers::MpcReport>,
+    /// A user controller's own report ([`UserController::report`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub report: Option<serde_json::Value>,
     /// Validation warnings (serialised in full; displayed short).
     pub warnings: Vec<crate::error::Warning>,
     /// The recorded series (not serialised into metrics.json).
@@ -317,6 +320,10 @@ pub trait Reporting {
     }
     /// The QP solves, for `mpc`.
     fn mpc_report(&self) -> Option<crate::controllers::MpcReport> {
+        None
+    }
+    /// A user controller's own report.
+    fn user_report(&self) -> Option<serde_json::Value> {
         None
     }
 }
@@ -479,7 +486,7 @@ impl WithController for Simulate<'_, '_> {
         kind: ControllerKind,
         ctl: C,
     ) -> Result<RunResult> {
-        simulate_into(self.scn, kind, ctl, self.progress, self.sink)
+        simulate_into(self.scn, kind.into(), ctl, self.progress, self.sink)
     }
 }
 
@@ -511,13 +518,33 @@ fn keeping_rows(
 /// Fails only with [`Error::Cancelled`] when `opts.progress` asks it to stop.
 pub fn simulate<C: Controller + Reporting>(
     scn: &Scenario,
-    kind: ControllerKind,
+    id: impl Into<ControllerId>,
     ctl: C,
     opts: RunOptions,
 ) -> Result<RunResult> {
+    let id = id.into();
     keeping_rows(opts.keep_series, |sink| {
-        simulate_into(scn, kind, ctl, opts.progress, sink)
+        simulate_into(scn, id, ctl, opts.progress, sink)
     })
+}
+
+/// Run your controller on `scn` under `label` (checked by [`ControllerId::user`]), validated
+/// as [`run`] validates a scenario, with the same metrics and outputs as a built-in: its
+/// [`UserController::reset`] first, then [`simulate`] with it.
+pub fn run_user<U: UserController>(
+    scn: &Scenario,
+    label: &str,
+    mut ctl: U,
+    opts: RunOptions,
+) -> Result<RunResult> {
+    let id = ControllerId::user(label)?;
+    check_steps(scn)?;
+    scn.check()?;
+    ctl.reset(scn).map_err(|source| Error::UserController {
+        label: label.to_string(),
+        source,
+    })?;
+    simulate(scn, id, UserLaw(ctl), opts)
 }
 
 /// The time grid of a validated scenario's run: its steps, horizon and metrics window.
@@ -593,7 +620,7 @@ fn reserve_series(sink: &mut dyn SeriesSink, n_steps: u64) -> Result<()> {
 /// [`simulate`] with the rows, if kept, going to `sink` (one dynamic call per row).
 fn simulate_into<C: Controller + Reporting>(
     scn: &Scenario,
-    kind: ControllerKind,
+    kind: ControllerId,
     ctl: C,
     progress: &dyn Progress,
     mut sink: Option<&mut dyn SeriesSink>,
@@ -606,7 +633,7 @@ fn simulate_into<C: Controller + Reporting>(
     } = RunGrid::of(scn);
     let mut result = RunResult {
         preset: scn.name.clone(),
-        controller: kind,
+        controller: kind.clone(),
         duration_s: scn.duration,
         dt: scn.dt,
         window: [window_start, t_end],
@@ -620,6 +647,7 @@ fn simulate_into<C: Controller + Reporting>(
         sigmoid: None,
         rho: ctl.rho(),
         mpc: None,
+        report: None,
         warnings: Vec::new(),
         series: Vec::new(),
     };
@@ -682,6 +710,7 @@ fn simulate_into<C: Controller + Reporting>(
     progress.finish();
     result.simulated_s = sim.time();
     result.mpc = sim.controller().mpc_report();
+    result.report = sim.controller().user_report();
     if let Some(f) = fault {
         result.status = RunStatus::from(&f);
         result.message = Some(f.to_string());

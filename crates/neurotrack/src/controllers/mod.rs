@@ -11,8 +11,10 @@
 
 pub(crate) mod dnn_ism;
 mod mpc;
+mod user;
 
 pub use mpc::{Mpc, MpcLimits, MpcParams, MpcReport, MAX_HORIZON};
+pub use user::{ControllerId, UserController, UserLaw, MAX_LABEL_BYTES};
 
 use crate::error::{Error, Result};
 pub use crate::runner::Reporting;
