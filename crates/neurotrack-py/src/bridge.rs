@@ -291,6 +291,37 @@ pub fn run(
     Ok((result, cols))
 }
 
+/// A user controller's run ([`neurotrack::run_user`]) under `label`, with the request's
+/// duration and step overrides, and its series as columns when kept.
+pub fn run_user(
+    scn: &Scenario,
+    label: &str,
+    ctl: impl neurotrack::UserController,
+    keep_series: bool,
+    duration: Option<f64>,
+    dt: Option<f64>,
+) -> Result<(RunResult, Columns), Error> {
+    let mut scn = scn.clone();
+    if let Some(d) = duration {
+        scn.duration = d;
+    }
+    if let Some(d) = dt {
+        scn.dt = d;
+    }
+    let opts = RunOptions {
+        keep_series,
+        progress: &neurotrack::NoProgress,
+    };
+    let mut r = neurotrack::run_user(&scn, label, ctl, opts)?;
+    let mut cols = Columns::default();
+    cols.reserve(r.series.len());
+    for row in &r.series {
+        cols.push(row);
+    }
+    r.series = Vec::new();
+    Ok((r, cols))
+}
+
 /// The metrics.json text of a run (byte for byte what `neurotrack run` writes).
 pub fn metrics_json(result: &RunResult) -> String {
     String::from_utf8(neurotrack::output::json_bytes(result)).expect("JSON is UTF-8")

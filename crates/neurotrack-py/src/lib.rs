@@ -492,17 +492,153 @@ impl PyScenario {
 }
 
 /// Run a scenario: `(metrics.json text, series columns)`.
+/// A Python object with `update(t, pose, ref) -> (v, omega)` (and maybe `reset(scenario)`) as
+/// a [`neurotrack::UserController`]: each sample calls it with the GIL held; the first
+/// exception (or a result that is not two floats) is kept with its time and stops the run (a
+/// NaN command), and `run` raises it afterwards.
+struct PyController {
+    obj: Py<PyAny>,
+    error: Option<(f64, PyErr)>,
+}
+
+impl neurotrack::UserController for PyController {
+    fn reset(&mut self, scn: &neurotrack::Scenario) -> Result<(), neurotrack::BoxError> {
+        Python::attach(|py| {
+            let obj = self.obj.bind(py);
+            if obj.hasattr("reset")? {
+                let s = Py::new(py, PyScenario { inner: scn.clone() })?;
+                obj.call_method1("reset", (s,))?;
+            }
+            Ok::<(), PyErr>(())
+        })
+        .map_err(|e| {
+            let msg = e.to_string();
+            self.error = Some((0.0, e));
+            msg.into()
+        })
+    }
+
+    fn update(&mut self, t: f64, pose: Pose, r: &RefSample) -> neurotrack_core::Input {
+        if self.error.is_some() {
+            return neurotrack_core::Input {
+                v: f64::NAN,
+                omega: f64::NAN,
+            };
+        }
+        let got = Python::attach(|py| {
+            self.obj
+                .bind(py)
+                .call_method1(
+                    "update",
+                    (
+                        t,
+                        (pose.x, pose.y, pose.theta),
+                        (r.x_d, r.y_d, r.theta_d, r.v_d, r.omega_d),
+                    ),
+                )?
+                .extract::<(f64, f64)>()
+        });
+        match got {
+            Ok((v, omega)) => neurotrack_core::Input { v, omega },
+            Err(e) => {
+                self.error = Some((t, e));
+                neurotrack_core::Input {
+                    v: f64::NAN,
+                    omega: f64::NAN,
+                }
+            }
+        }
+    }
+}
+
+/// The label of a Python controller: `label`, or its class's name with every character
+/// outside `[A-Za-z0-9._-]` replaced by `-` (at most 64 bytes), prefixed `py-` when it is a
+/// built-in controller's name.
+fn python_label(obj: &Bound<'_, PyAny>, label: Option<String>) -> PyResult<String> {
+    if let Some(l) = label {
+        return Ok(l);
+    }
+    let name: String = obj.get_type().name()?.extract()?;
+    let mut l: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "._-".contains(c) {
+                c
+            } else {
+                '-'
+            }
+        })
+        .take(neurotrack::controllers::MAX_LABEL_BYTES - 3)
+        .collect();
+    if l.is_empty() || l.parse::<neurotrack::ControllerKind>().is_ok() {
+        l = format!("py-{l}");
+    }
+    Ok(l)
+}
+
+/// Run a Python controller object: [`PyController`] on this thread (the GIL held between its
+/// calls), then its kept exception raised with the time it was raised at.
+fn run_python<'py>(
+    py: Python<'py>,
+    scn: &neurotrack::Scenario,
+    obj: &Bound<'py, PyAny>,
+    label: Option<String>,
+    duration: Option<f64>,
+    dt: Option<f64>,
+    series: bool,
+) -> PyResult<(String, Vec<Bound<'py, PyArray1<f64>>>)> {
+    if !obj.hasattr("update")? {
+        return Err(PyTypeError::new_err(
+            "controller must be a name of controllers() or an object with update(t, pose, ref) -> (v, omega)",
+        ));
+    }
+    let label = python_label(obj, label)?;
+    let mut ctl = PyController {
+        obj: obj.clone().unbind(),
+        error: None,
+    };
+    let out = bridge::run_user(scn, &label, &mut ctl, series, duration, dt);
+    if let Some((t, e)) = ctl.error.take() {
+        let note = format!("raised by the controller `{label}` at t = {t} s");
+        let _ = e.value(py).call_method1("add_note", (note,));
+        return Err(e);
+    }
+    let (r, cols) = out.map_err(|e| lib_err(py, e))?;
+    let arrays = cols
+        .0
+        .into_iter()
+        .map(|c| PyArray1::from_vec(py, c))
+        .collect();
+    Ok((bridge::metrics_json(&r), arrays))
+}
+
 #[pyfunction]
-#[pyo3(signature = (scenario, controller=None, duration=None, dt=None, design=None, series=true))]
+#[pyo3(signature = (scenario, controller=None, duration=None, dt=None, design=None, series=true, label=None))]
+#[allow(clippy::too_many_arguments)]
 fn run<'py>(
     py: Python<'py>,
     scenario: PyRef<'py, PyScenario>,
-    controller: Option<String>,
+    controller: Option<&Bound<'py, PyAny>>,
     duration: Option<f64>,
     dt: Option<f64>,
     design: Option<&Bound<'py, PyAny>>,
     series: bool,
+    label: Option<String>,
 ) -> PyResult<(String, Vec<Bound<'py, PyArray1<f64>>>)> {
+    let controller = match controller {
+        None => None,
+        Some(c) if c.is_instance_of::<PyString>() => Some(c.extract::<String>()?),
+        Some(obj) => {
+            if design.is_some() {
+                return Err(PyTypeError::new_err(
+                    "design applies to the built-in controllers only",
+                ));
+            }
+            let scn = scenario.inner.clone();
+            drop(scenario);
+            return run_python(py, &scn, obj, label, duration, dt, series);
+        }
+    };
     enum Src {
         Auto,
         Text(String),

@@ -184,17 +184,26 @@ DesignArg = Union[None, str, "os.PathLike[str]", Dict[str, Any]]
 
 def run(
     scenario: Scenario,
-    controller: Optional[str] = None,
+    controller: Any = None,
     duration: Optional[float] = None,
     dt: Optional[float] = None,
     design: DesignArg = None,
     series: bool = True,
+    label: Optional[str] = None,
 ) -> RunResult:
     """Simulate ``scenario`` with one controller, as ``neurotrack run`` does.
 
     Args:
         scenario: the scenario (not modified).
-        controller: a name from :func:`controllers`; None runs the scenario's own ``controller``.
+        controller: a name from :func:`controllers`; None runs the scenario's own
+            ``controller``; or your own controller: any object with
+            ``update(t, pose, ref) -> (v, omega)`` (``pose = (x, y, theta)``,
+            ``ref = (x_d, y_d, theta_d, v_d, omega_d)``) and optionally ``reset(scenario)``,
+            called once before the run. It is sampled as a built-in controller is (every step,
+            or every control period of a ``[robot]``), with the same metrics and series. An
+            exception raised in ``update`` stops the run and is raised by ``run`` with a note
+            giving ``t``. Its run holds the GIL (one Python call per sample).
+        label: the name of your controller in the result (default: its class's name).
         duration: override of the horizon, s (``--duration``).
         dt: override of the step, s (``--dt``).
         design: the nominal gain K from an LMI design (``--design``): ``"auto"`` designs now,
@@ -216,7 +225,7 @@ def run(
 
     The GIL is released while simulating: runs in several threads run in parallel.
     """
-    text, cols = _native.run(scenario, controller, duration, dt, design, series)
+    text, cols = _native.run(scenario, controller, duration, dt, design, series, label)
     return RunResult(_json.loads(text), dict(zip(SERIES_COLUMNS, cols)))
 
 

@@ -118,11 +118,12 @@ class RunResult:
 
 def run(
     scenario: Scenario,
-    controller: Optional[str] = None,
+    controller: Any = None,
     duration: Optional[float] = None,
     dt: Optional[float] = None,
     design: Union[None, str, "os.PathLike[str]", Dict[str, Any]] = None,
     series: bool = True,
+    label: Optional[str] = None,
 ) -> RunResult:
     """Simulate ``scenario`` with one controller, as ``neurotrack run`` does (GIL released)."""
 

@@ -31,6 +31,19 @@ pub trait UserController: Send {
     }
 }
 
+/// A controller lent to a run: the caller keeps it (and what it recorded) afterwards.
+impl<U: UserController + ?Sized> UserController for &mut U {
+    fn reset(&mut self, scn: &Scenario) -> std::result::Result<(), BoxError> {
+        (**self).reset(scn)
+    }
+    fn update(&mut self, t: f64, pose: Pose, r: &RefSample) -> Input {
+        (**self).update(t, pose, r)
+    }
+    fn report(&self) -> Option<serde_json::Value> {
+        (**self).report()
+    }
+}
+
 impl<U: UserController + ?Sized> UserController for Box<U> {
     fn reset(&mut self, scn: &Scenario) -> std::result::Result<(), BoxError> {
         (**self).reset(scn)
