@@ -3,7 +3,7 @@
 # now (else: run `bash scripts/capi.sh --header`), `scripts/capi.sh` installs the header, the
 # .so, the .a and the .pc file, and the C and C++ examples build with cc and c++ through
 # pkg-config, against the shared and the static library, and run (each fails when its
-# controller does not track). Budget: 5 minutes on 2 cores, most of it installing cbindgen
+# controller does not track); the C plugin examples/c/plugin.c runs in `compare`. Budget: 5 minutes on 2 cores, most of it installing cbindgen
 # (pinned, --locked) into a temporary root; the library is the tests step's release build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -40,4 +40,10 @@ if ldd "$tmp/track-static" | grep -q neurotrack; then
   echo "the static build links libneurotrack.so" >&2
   exit 1
 fi
-echo "C ABI: header current; C and C++ examples built and run (shared and static)"
+# The other direction: the C plugin examples/c/plugin.c in `run` and `compare` of the CLI.
+cc -std=c11 $flags -shared -fPIC -Icrates/neurotrack-capi/include examples/c/plugin.c -o "$tmp/plugin.so" -lm
+cli=${CARGO_TARGET_DIR:-target}/release/neurotrack
+cargo build --release -q -p neurotrack-cli
+"$cli" compare --preset paper --controllers kanayama --plugin "$tmp/plugin.so" --duration 10 --out "$tmp/cmp"
+grep -q '"c-kanayama"' "$tmp/cmp/metrics.json"
+echo "C ABI: header current; C and C++ examples built and run (shared and static); the C plugin runs in compare"

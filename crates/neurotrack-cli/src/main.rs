@@ -106,6 +106,10 @@ enum Command {
         /// written by `neurotrack design --json`.
         #[arg(long)]
         design: Option<String>,
+        /// Run the controller of a plugin (a shared library with the interface of
+        /// crates/neurotrack-capi/include/neurotrack_plugin.h) instead of a built-in one.
+        #[arg(long, conflicts_with_all = ["controller", "design"])]
+        plugin: Option<PathBuf>,
     },
     /// Solve the LMIs of a scenario: P from inequality (15) and K from Theorem 2, certified.
     Design {
@@ -147,6 +151,9 @@ enum Command {
         /// Overwrite a folder that holds files not written by neurotrack.
         #[arg(long)]
         force: bool,
+        /// Add the controller of a plugin (repeatable; see `run --plugin`).
+        #[arg(long)]
+        plugin: Vec<PathBuf>,
     },
     /// Will it run on my robot? Every controller with the robot's limits at control periods
     /// of dt, 10, 20 and 50 ms, with no delay and one period of delay, on the reference as it is
@@ -226,7 +233,7 @@ enum Command {
 /// The default folder of `neurotrack run`: `out/run-NAME-CONTROLLER[-design[-auto]]`, so that
 /// runs of different scenarios, controllers or gains do not overwrite each other. Characters of
 /// the scenario's name other than ASCII letters, digits, `-`, `_` and `.` become `_`.
-fn default_run_out(name: &str, kind: ControllerKind, design: Option<&str>) -> PathBuf {
+fn default_run_out(name: &str, controller: &str, design: Option<&str>) -> PathBuf {
     let safe: String = name
         .chars()
         .map(|c| {
@@ -242,7 +249,7 @@ fn default_run_out(name: &str, kind: ControllerKind, design: Option<&str>) -> Pa
         Some("auto") => "-design-auto",
         Some(_) => "-design",
     };
-    PathBuf::from("out").join(format!("run-{safe}-{kind}{suffix}"))
+    PathBuf::from("out").join(format!("run-{safe}-{controller}{suffix}"))
 }
 
 fn main() -> ExitCode {
@@ -267,6 +274,7 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             out,
             force,
             design,
+            plugin,
         } => {
             let mut scn = source.load()?;
             if let Some(d) = design.as_deref() {
@@ -285,11 +293,15 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             if let Some(d) = dt {
                 scn.dt = d;
             }
+            let plugin = plugin
+                .map(|p| neurotrack::plugin::Plugin::load(&p))
+                .transpose()?;
             let kind = match controller {
                 Some(name) => parse_controller(&name)?,
                 None => scn.controller,
             };
-            let out = out.unwrap_or_else(|| default_run_out(&scn.name, kind, design.as_deref()));
+            let label = plugin.as_ref().map_or(kind.as_str(), |p| p.name());
+            let out = out.unwrap_or_else(|| default_run_out(&scn.name, label, design.as_deref()));
             // Validate first (the step count in O(1), then the scenario), prepare the folder
             // (locked, foreign files refused) before simulating, write the set after.
             neurotrack::check_steps(&scn)?;
@@ -304,7 +316,10 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
                 keep_series: true,
                 progress: &bar,
             };
-            let result = neurotrack::run_checked(&scn, &checked, kind, opts)?;
+            let result = match &plugin {
+                Some(p) => neurotrack::run_user(&scn, p.name(), p.controller(), opts)?,
+                None => neurotrack::run_checked(&scn, &checked, kind, opts)?,
+            };
             for w in &result.warnings {
                 eprintln!("warning: {w}");
             }
@@ -376,15 +391,28 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             duration,
             out,
             force,
+            plugin,
         } => {
             let scn = source.load_for(duration)?;
             let kinds = match controllers {
                 Some(names) => parse_controllers(&names)?,
                 None => neurotrack::default_controllers(),
             };
-            let runs = neurotrack::compare_with(
+            let mut entries: Vec<neurotrack::CompareEntry> = kinds
+                .into_iter()
+                .map(neurotrack::CompareEntry::Builtin)
+                .collect();
+            for p in &plugin {
+                let p = neurotrack::plugin::Plugin::load(p)?;
+                let name = p.name().to_string();
+                entries.push(neurotrack::CompareEntry::User(
+                    name,
+                    Box::new(p.controller()),
+                ));
+            }
+            let runs = neurotrack::compare_all(
                 &scn,
-                &kinds,
+                entries,
                 &out,
                 force,
                 Some(&progress::cancel_token()),

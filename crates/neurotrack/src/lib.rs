@@ -79,11 +79,11 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 // The file layout is not the API: the modules below are private and the crate root re-exports
-// what a program calling the library needs (rapier's curated `pub use` list). Six modules stay
+// what a program calling the library needs (rapier's curated `pub use` list). Seven modules stay
 // public because each is one cohesive group a caller browses as a whole: the scenario schema
 // (`scenario`), the controller registry (`controllers`), the LMI design of a scenario
-// (`design`), sweeps (`sweep`), output directories and files (`output`) and the resource
-// limits (`limits`). Each of them has private submodules or a curated list of its own.
+// (`design`), sweeps (`sweep`), output directories and files (`output`), the resource
+// limits (`limits`) and controllers from shared libraries (`plugin`). Each of them has private submodules or a curated list of its own.
 mod compare;
 pub mod controllers;
 pub mod design;
@@ -92,6 +92,7 @@ mod figures;
 pub mod limits;
 pub mod output;
 mod paper;
+pub mod plugin;
 mod progress;
 mod report;
 mod robot_check;
