@@ -208,6 +208,10 @@ enum Command {
         /// recorded in sweep.json, so shards with different robots do not merge.
         #[arg(long)]
         robot: Option<String>,
+        /// Add the controller of a plugin to every sample (repeatable; see `run --plugin`; one
+        /// run at a time, recorded in sweep.json by its name).
+        #[arg(long)]
+        plugin: Vec<PathBuf>,
     },
     /// Merge the outputs of sweep shards into the summary a single run would give.
     Merge {
@@ -499,8 +503,21 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
             lane_math,
             force,
             robot,
+            plugin,
         } => {
             use neurotrack::output::{Command as Out, OutputDir};
+            let users = plugin
+                .iter()
+                .map(|p| {
+                    let p = neurotrack::plugin::Plugin::load(p)?;
+                    Ok(neurotrack::sweep::SweepUser {
+                        label: p.name().to_string(),
+                        factory: Box::new(move |_: &Scenario| {
+                            Box::new(p.controller()) as Box<dyn neurotrack::UserController>
+                        }),
+                    })
+                })
+                .collect::<neurotrack::Result<Vec<_>>>()?;
             use neurotrack::sweep::{parse_shard, run_sweep, shard_from_env, write_outputs_into};
             let lanes = neurotrack::sweep::LaneWidth::from_count(lanes, "--lanes")?;
             let lane_math = neurotrack::sweep::LaneMath::from_name(&lane_math, "--lane-math")?;
@@ -539,6 +556,7 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
                     lanes,
                     lane_math,
                     kernel: None,
+                    users: &users,
                 },
             )?;
             write_outputs_into(&dir, &outcome, Some(&progress::cancel_token()))?;

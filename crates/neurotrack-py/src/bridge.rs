@@ -525,6 +525,7 @@ pub fn sweep(
         lanes: neurotrack::sweep::LaneWidth::from_count(lanes, "lanes")?,
         lane_math: neurotrack::sweep::LaneMath::from_name(lane_math, "lane_math")?,
         kernel: None,
+        users: &[],
     };
     neurotrack::sweep::run_sweep(spec, &opts)
 }

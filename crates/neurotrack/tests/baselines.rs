@@ -159,7 +159,7 @@ duration = 2.0
         // The grid's paths in sorted order: `controllers.approx_lin...a`, `controllers.fosm.eps`.
         let (a, eps) = (row.params[0].as_f64(), row.params[1].as_f64());
         let msg = row.message.clone().unwrap_or_default();
-        let (want_ok, rule) = match row.controller {
+        let (want_ok, rule) = match row.controller.kind().unwrap() {
             ControllerKind::Fosm => (eps < 1.0, "controllers.fosm.eps"),
             ControllerKind::ApproxLin => (a > 1.2211, "controllers.approx_lin.gains.scheduled.a"),
             ControllerKind::C30 => (true, ""),

@@ -271,7 +271,7 @@ fn csv_writers_never_write_non_finite_values() {
     // runs.csv: a NaN or inf metric is written as an empty cell, never as `NaN`/`inf`.
     let row = neurotrack::sweep::RunRow {
         sample: 0,
-        controller: ControllerKind::C30,
+        controller: ControllerKind::C30.into(),
         params: vec![],
         status: RunStatus::Diverged,
         metrics: {

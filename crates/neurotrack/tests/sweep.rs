@@ -286,7 +286,8 @@ duration = 2.0
         // x = 1.05 breaks the DNN's initial barrier condition, which c30 and kanayama do not use
         // (the sweep runs them anyway); lift it so that `run` checks the rest.
         scn.controllers.dnn_ism.dnn.delta_bar = 1e9;
-        let direct = neurotrack::run(&scn, r.controller, Default::default()).unwrap();
+        let direct =
+            neurotrack::run(&scn, r.controller.kind().unwrap(), Default::default()).unwrap();
         assert_eq!(r.status, direct.status);
         let m = direct.metrics;
         let want = m.values();
@@ -568,11 +569,14 @@ fn check_rows_against_direct_runs(s: &SweepSpec, o: &neurotrack::sweep::SweepOut
     let nc = s.controllers().len();
     assert_eq!(o.rows.len(), n * nc);
     for (k, r) in o.rows.iter().enumerate() {
-        assert_eq!((r.sample, r.controller), (k / nc, s.controllers()[k % nc]));
+        assert_eq!(
+            (r.sample, r.controller.clone()),
+            (k / nc, s.controllers()[k % nc].into())
+        );
         let scn = s.scenario_for(r.sample).unwrap();
         let direct = neurotrack::run(
             &scn,
-            r.controller,
+            r.controller.kind().unwrap(),
             neurotrack::RunOptions {
                 keep_series: false,
                 ..Default::default()
@@ -853,7 +857,7 @@ duration = 20.0
         let scn = s.scenario_for(row.sample).unwrap();
         let direct = neurotrack::run(
             &scn,
-            row.controller,
+            row.controller.kind().unwrap(),
             neurotrack::RunOptions {
                 keep_series: false,
                 progress: &neurotrack::NoProgress,

@@ -120,3 +120,63 @@ fn a_failed_reset_is_an_error_and_a_non_finite_command_stops_the_run() {
     assert_eq!(r.status, RunStatus::Diverged);
     assert!((r.simulated_s - 1.001).abs() < 1e-9, "{}", r.simulated_s);
 }
+
+#[test]
+fn a_sweep_runs_user_controllers_and_its_shards_merge() {
+    use neurotrack::sweep::{merge, run_sweep, write_outputs, SweepOptions, SweepSpec, SweepUser};
+    let spec = SweepSpec::from_toml_str(
+        "name = \"u\"\nbase = \"paper\"\ncontrollers = [\"c30\"]\nduration = 2.0\n[monte_carlo]\nsamples = 5\nseed = 3\n[monte_carlo.params]\n\"initial_pose.x\" = { uniform = [0.95, 1.05] }\n",
+        std::path::Path::new("."),
+    )
+    .unwrap();
+    let users = [
+        SweepUser {
+            label: "c30-again".into(),
+            factory: Box::new(|_: &Scenario| Box::new(C30Again) as Box<dyn UserController>),
+        },
+        SweepUser {
+            label: "refuses".into(),
+            factory: Box::new(|_: &Scenario| Box::new(Refuses) as Box<dyn UserController>),
+        },
+    ];
+    let opts = |shard| SweepOptions {
+        jobs: Some(2),
+        shard,
+        users: &users,
+        ..Default::default()
+    };
+    let all = run_sweep(&spec, &opts(None)).unwrap();
+    assert_eq!(all.rows.len(), 15);
+    for s in 0..5 {
+        let row = |c: &str| {
+            all.rows
+                .iter()
+                .find(|r| r.sample == s && r.controller.as_str() == c)
+                .unwrap()
+        };
+        // The user law that is eq. (30): the c30 rows' metrics, bit for bit.
+        assert_eq!(row("c30-again").metrics, row("c30").metrics);
+        assert_eq!(row("refuses").status, RunStatus::Invalid);
+        assert!(row("refuses")
+            .message
+            .as_deref()
+            .unwrap()
+            .contains("no gains"));
+    }
+    let dir = tempfile::tempdir().unwrap();
+    write_outputs(&dir.path().join("all"), &all).unwrap();
+    let shards: Vec<_> = (0..2)
+        .map(|i| {
+            let d = dir.path().join(format!("s{i}"));
+            write_outputs(&d, &run_sweep(&spec, &opts(Some((i, 2)))).unwrap()).unwrap();
+            d
+        })
+        .collect();
+    merge(&shards, &dir.path().join("m")).unwrap();
+    for f in ["runs.csv", "summary.json", "summary.md"] {
+        let read = |d: &str| std::fs::read_to_string(dir.path().join(d).join(f)).unwrap();
+        assert!(read("all") == read("m"), "{f} differs");
+    }
+    let meta = std::fs::read_to_string(dir.path().join("m/sweep.json")).unwrap();
+    assert!(meta.contains("\"c30-again\""), "{meta}");
+}

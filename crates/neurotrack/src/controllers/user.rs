@@ -124,6 +124,24 @@ impl std::fmt::Display for ControllerId {
     }
 }
 
+impl ControllerId {
+    /// The id of a name read back (runs.csv, sweep.json): a built-in kind's name is that kind,
+    /// any other must be a valid user label.
+    pub fn parse(name: &str) -> Result<Self> {
+        match name.parse::<ControllerKind>() {
+            Ok(k) => Ok(ControllerId::Builtin(k)),
+            Err(_) => ControllerId::user(name),
+        }
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for ControllerId {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        ControllerId::parse(&s).map_err(serde::de::Error::custom)
+    }
+}
+
 impl Serialize for ControllerId {
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
         s.serialize_str(self.as_str())

@@ -5,7 +5,7 @@ use super::kernel::{LaneKernel, LaneMath};
 use super::run::SweepOutcome;
 use super::runs::{parse_runs_from, RunRow};
 use super::summary::summarize;
-use crate::controllers::ControllerKind;
+use crate::controllers::ControllerId;
 use crate::error::{Error, Result};
 use crate::limits;
 use crate::output::{json_bytes, verify, CancelToken, Command, OutputDir, OutputError};
@@ -30,7 +30,7 @@ pub struct SweepMeta {
     /// Number of samples of the whole sweep.
     pub samples_total: usize,
     /// Controllers, in output order.
-    pub controllers: Vec<ControllerKind>,
+    pub controllers: Vec<ControllerId>,
     /// Parameter paths, sorted.
     pub params: Vec<String>,
     /// The sweep file as parsed (JSON).
@@ -105,14 +105,14 @@ pub fn write_outputs_into(
 }
 
 /// Sort rows by (sample, controller order).
-fn sort_rows(rows: &mut [RunRow], controllers: &[ControllerKind]) {
-    let pos = |c: ControllerKind| {
+fn sort_rows(rows: &mut [RunRow], controllers: &[ControllerId]) {
+    let pos = |c: &ControllerId| {
         controllers
             .iter()
-            .position(|x| *x == c)
+            .position(|x| x == c)
             .unwrap_or(usize::MAX)
     };
-    rows.sort_by_key(|a| (a.sample, pos(a.controller)));
+    rows.sort_by_key(|a| (a.sample, pos(&a.controller)));
 }
 
 /// Build an outcome from rows (sorts them and computes the summaries).

@@ -9,7 +9,7 @@ use super::runs::RunRow;
 use super::shard::check_shard;
 use super::spec::SweepSpec;
 use super::summary::Summary;
-use crate::controllers::ControllerKind;
+use crate::controllers::{ControllerId, ControllerKind, UserController};
 use crate::error::{Error, Result};
 use crate::limits;
 use crate::progress::Progress;
@@ -35,6 +35,29 @@ pub struct SweepOptions<'a> {
     /// The lane kernel (`None`, the default: the widest this CPU runs, [`LaneKernel::detect`]);
     /// every kernel gives the same bits, so this only changes the speed.
     pub kernel: Option<LaneKernel>,
+    /// User controllers run on every sample after the spec's controllers, one run at a time
+    /// (no lane form), each made by its factory for the sample's scenario.
+    pub users: &'a [SweepUser],
+}
+
+/// A user controller of a sweep: its label and a factory that makes one for a sample's
+/// scenario (called from the worker threads).
+pub struct SweepUser {
+    /// The label in runs.csv, the summaries and sweep.json.
+    pub label: String,
+    /// Makes the controller of one run.
+    pub factory: UserFactory,
+}
+
+/// Makes a user controller for a sample's scenario (called from the worker threads).
+pub type UserFactory = Box<dyn Fn(&Scenario) -> Box<dyn UserController> + Send + Sync>;
+
+impl std::fmt::Debug for SweepUser {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SweepUser")
+            .field("label", &self.label)
+            .finish()
+    }
 }
 
 impl Default for SweepOptions<'_> {
@@ -46,6 +69,7 @@ impl Default for SweepOptions<'_> {
             lanes: LaneWidth::default(),
             lane_math: LaneMath::default(),
             kernel: None,
+            users: &[],
         }
     }
 }
@@ -180,6 +204,46 @@ fn check_per_controller(scn: &Scenario, cache: &ScanCache) -> Result<Checks> {
     }
 }
 
+/// A controller of a sweep: a built-in kind (in lanes where it can) or a user controller.
+enum Sweeper<'a> {
+    Builtin(ControllerKind),
+    User(&'a SweepUser),
+}
+
+/// The outcomes of user controller `u` on the samples of one chunk, one run at a time: a
+/// sample whose scenario is invalid is `invalid` (a rule of a built-in controller's section does
+/// not concern it); a failed reset is `invalid` with its message; a panic is `panicked`.
+fn user_outcomes(built: &[Built], u: &SweepUser, progress: &dyn Progress) -> Result<Vec<Outcome>> {
+    built
+        .iter()
+        .map(|(_, _, b)| {
+            let scn = match b {
+                Ok((scn, _)) => scn,
+                Err(e) => return Ok((RunStatus::Invalid, [None; N_METRICS], Some(e.to_string()))),
+            };
+            let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                let id = ControllerId::user(&u.label)?;
+                let mut ctl = (u.factory)(scn);
+                ctl.reset(scn).map_err(|source| Error::UserController {
+                    label: u.label.clone(),
+                    source,
+                })?;
+                let opts = RunOptions {
+                    keep_series: false,
+                    progress,
+                };
+                crate::runner::simulate(scn, id, crate::controllers::UserLaw(ctl), opts)
+            }));
+            match run {
+                Ok(Ok(r)) => Ok(outcome_of(r.status, &r.metrics, r.message)),
+                Ok(Err(Error::Cancelled)) => Err(Error::Cancelled),
+                Ok(Err(e)) => Ok((RunStatus::Invalid, [None; N_METRICS], Some(e.to_string()))),
+                Err(p) => Ok(panicked(p.as_ref())),
+            }
+        })
+        .collect()
+}
+
 /// A sample's index, parameters, and its scenario with its checks (or why it is invalid).
 type Built = (usize, Vec<ParamValue>, Result<(Scenario, Checks)>);
 
@@ -290,7 +354,20 @@ pub fn run_sweep(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepOutcome> 
         .stack_size(limits::WORKER_STACK_BYTES)
         .build()?;
     let samples: Vec<usize> = (shard.0..spec.n_samples()).step_by(shard.1).collect();
-    let controllers = spec.controllers();
+    let mut ids: Vec<ControllerId> = spec.controllers().iter().map(|k| (*k).into()).collect();
+    for u in opts.users {
+        let id = ControllerId::user(&u.label)?;
+        if ids.contains(&id) {
+            return Err(cfg_err("controllers", format!("`{id}` is named twice")));
+        }
+        ids.push(id);
+    }
+    let controllers: Vec<Sweeper> = spec
+        .controllers()
+        .iter()
+        .map(|k| Sweeper::Builtin(*k))
+        .chain(opts.users.iter().map(Sweeper::User))
+        .collect();
     let progress = opts.progress;
     progress.start((samples.len() * controllers.len()) as u64, spec.name());
     let cache = ScanCache::default();
@@ -313,22 +390,27 @@ pub fn run_sweep(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepOutcome> 
                 // Per controller, the outcome of every sample of the chunk.
                 let by_controller: Vec<Vec<Outcome>> = controllers
                     .par_iter()
-                    .map(|&c| {
+                    .map(|c| {
                         if progress.cancelled() {
                             return Err(Error::Cancelled);
                         }
-                        let outcomes = chunk_outcomes(&built, c, opts.lanes, kernel, progress)?;
+                        let outcomes = match c {
+                            Sweeper::Builtin(k) => {
+                                chunk_outcomes(&built, *k, opts.lanes, kernel, progress)?
+                            }
+                            Sweeper::User(u) => user_outcomes(&built, u, progress)?,
+                        };
                         progress.inc(outcomes.len() as u64);
                         Ok(outcomes)
                     })
                     .collect::<Result<_>>()?;
                 let mut rows = Vec::with_capacity(built.len() * controllers.len());
                 for (j, (i, params, _)) in built.iter().enumerate() {
-                    for (k, &c) in controllers.iter().enumerate() {
+                    for (k, c) in ids.iter().enumerate() {
                         let (status, metrics, message) = by_controller[k][j].clone();
                         rows.push(RunRow {
                             sample: *i,
-                            controller: c,
+                            controller: c.clone(),
                             params: params.clone(),
                             status,
                             metrics,
@@ -342,6 +424,7 @@ pub fn run_sweep(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepOutcome> 
     });
     progress.finish();
     let rows = rows?.into_iter().flatten().collect();
-    let meta = spec.meta();
+    let mut meta = spec.meta();
+    meta.controllers = ids;
     Ok(outcome_from_rows(meta, shard, rows))
 }

@@ -1,7 +1,7 @@
 //! The runs table `runs.csv`: one row per (sample, controller).
 
 use super::params::ParamValue;
-use crate::controllers::ControllerKind;
+use crate::controllers::ControllerId;
 use crate::error::{Error, Result};
 use crate::output::printable;
 use crate::status::RunStatus;
@@ -18,7 +18,7 @@ pub struct RunRow {
     /// Sample index.
     pub sample: usize,
     /// Controller.
-    pub controller: ControllerKind,
+    pub controller: ControllerId,
     /// Parameter values, in `SweepSpec::params` order.
     pub params: Vec<ParamValue>,
     /// `ok`, `barrier_violated`, `diverged`, `invalid` (the sample's scenario is invalid) or
@@ -151,7 +151,7 @@ pub(super) fn parse_runs_from<R: std::io::Read>(
         }
         rows.push(RunRow {
             sample,
-            controller: rec[1].parse().map_err(|_| field("controller", &rec[1]))?,
+            controller: ControllerId::parse(&rec[1]).map_err(|_| field("controller", &rec[1]))?,
             params,
             status: rec[2 + np]
                 .parse()

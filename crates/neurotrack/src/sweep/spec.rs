@@ -406,7 +406,7 @@ impl SweepSpec {
             name: self.file.name.clone(),
             kind: self.kind().to_string(),
             samples_total: self.n_samples(),
-            controllers: self.controllers.clone(),
+            controllers: self.controllers.iter().map(|k| (*k).into()).collect(),
             params: self.params.clone(),
             definition: serde_json::to_value(&self.file).expect("serialisable"),
             base_scenario: serde_json::to_value(&self.base_table).expect("serialisable"),

@@ -4,7 +4,7 @@ use super::merge::{LaneRecord, ShardInfo, SweepJson};
 use super::params::ParamValue;
 use super::run::SweepOutcome;
 use super::runs::{runs_csv, RunRow, METRICS};
-use crate::controllers::ControllerKind;
+use crate::controllers::ControllerId;
 use crate::error::Result;
 use crate::output::json_bytes;
 use crate::status::RunStatus;
@@ -97,7 +97,7 @@ pub struct WorstCase {
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Summary {
     /// Controller.
-    pub controller: ControllerKind,
+    pub controller: ControllerId,
     /// Number of runs.
     pub runs: usize,
     /// Number of runs with status `ok`.
@@ -118,15 +118,11 @@ pub struct Summary {
 
 /// The per-controller summaries of `rows` (sorted by sample), in `controllers` order; `params`
 /// names the parameter values of the rows.
-pub fn summarize(
-    controllers: &[ControllerKind],
-    params: &[String],
-    rows: &[RunRow],
-) -> Vec<Summary> {
+pub fn summarize(controllers: &[ControllerId], params: &[String], rows: &[RunRow]) -> Vec<Summary> {
     controllers
         .iter()
-        .map(|&c| {
-            let mine: Vec<&RunRow> = rows.iter().filter(|r| r.controller == c).collect();
+        .map(|c| {
+            let mine: Vec<&RunRow> = rows.iter().filter(|r| r.controller == *c).collect();
             let ok: Vec<&RunRow> = mine.iter().copied().filter(|r| r.status.is_ok()).collect();
             let mut statuses = BTreeMap::new();
             for r in &mine {
@@ -166,7 +162,7 @@ pub fn summarize(
             }
             let worst_ok = largest.map(|(r, _)| case(r, "largest rms_e"));
             Summary {
-                controller: c,
+                controller: c.clone(),
                 runs: mine.len(),
                 ok: ok.len(),
                 success_rate: (!mine.is_empty()).then(|| ok.len() as f64 / mine.len() as f64),
@@ -185,7 +181,7 @@ struct SummaryJson<'a> {
     kind: &'a str,
     samples_total: usize,
     samples: usize,
-    controllers: &'a [ControllerKind],
+    controllers: &'a [ControllerId],
     params: &'a [String],
     percentiles: &'static str,
     worst_case: &'static str,
@@ -364,6 +360,7 @@ fn num(x: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::controllers::ControllerKind;
     use crate::sweep::merge::{outcome_from_rows, SweepMeta};
 
     #[test]
@@ -392,7 +389,7 @@ mod tests {
     fn worst_case_rules() {
         let row = |sample, status: &str, rms: Option<f64>| RunRow {
             sample,
-            controller: ControllerKind::C30,
+            controller: ControllerKind::C30.into(),
             params: vec![ParamValue::Float(sample as f64 / 10.0)],
             status: status.parse().unwrap(),
             metrics: {
@@ -402,7 +399,7 @@ mod tests {
             },
             message: None,
         };
-        let c = vec![ControllerKind::C30];
+        let c: Vec<ControllerId> = vec![ControllerKind::C30.into()];
         let p = vec!["initial_pose.x".to_string()];
         let meta = |rows| {
             outcome_from_rows(
