@@ -516,6 +516,7 @@ pub fn sweep(
     shard: Option<(usize, usize)>,
     lanes: u64,
     lane_math: &str,
+    users: &[neurotrack::sweep::SweepUser],
     progress: &dyn Progress,
 ) -> Result<SweepOutcome, Error> {
     let opts = SweepOptions {
@@ -525,7 +526,7 @@ pub fn sweep(
         lanes: neurotrack::sweep::LaneWidth::from_count(lanes, "lanes")?,
         lane_math: neurotrack::sweep::LaneMath::from_name(lane_math, "lane_math")?,
         kernel: None,
-        users: &[],
+        users,
     };
     neurotrack::sweep::run_sweep(spec, &opts)
 }

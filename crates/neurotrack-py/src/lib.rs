@@ -499,6 +499,43 @@ impl PyScenario {
 struct PyController {
     obj: Py<PyAny>,
     error: Option<(f64, PyErr)>,
+    /// Where a sweep's controllers put their first exception (with the label).
+    shared: Option<(SharedError, String)>,
+}
+
+/// The first exception of a sweep's Python controllers: `(label, t, exception)`.
+type SharedError = std::sync::Arc<Mutex<Option<(String, f64, PyErr)>>>;
+
+impl PyController {
+    /// Keep the exception raised at `t`: in the sweep's slot (the first one only), else here.
+    fn keep(&mut self, t: f64, e: PyErr) {
+        match &self.shared {
+            Some((slot, label)) => {
+                let mut slot = slot.lock().unwrap_or_else(|p| p.into_inner());
+                if slot.is_none() {
+                    *slot = Some((label.clone(), t, e));
+                }
+                drop(slot);
+                self.error = Some((t, PyValueError::new_err("kept in the sweep's slot")));
+            }
+            None => self.error = Some((t, e)),
+        }
+    }
+}
+
+/// A sweep's Python controller whose factory raised: its runs are refused at their reset.
+struct FactoryRaised(String);
+
+impl neurotrack::UserController for FactoryRaised {
+    fn reset(&mut self, _: &neurotrack::Scenario) -> Result<(), neurotrack::BoxError> {
+        Err(self.0.clone().into())
+    }
+    fn update(&mut self, _: f64, _: Pose, _: &RefSample) -> neurotrack_core::Input {
+        neurotrack_core::Input {
+            v: f64::NAN,
+            omega: f64::NAN,
+        }
+    }
 }
 
 impl neurotrack::UserController for PyController {
@@ -513,7 +550,7 @@ impl neurotrack::UserController for PyController {
         })
         .map_err(|e| {
             let msg = e.to_string();
-            self.error = Some((0.0, e));
+            self.keep(0.0, e);
             msg.into()
         })
     }
@@ -541,7 +578,7 @@ impl neurotrack::UserController for PyController {
         match got {
             Ok((v, omega)) => neurotrack_core::Input { v, omega },
             Err(e) => {
-                self.error = Some((t, e));
+                self.keep(t, e);
                 neurotrack_core::Input {
                     v: f64::NAN,
                     omega: f64::NAN,
@@ -596,6 +633,7 @@ fn run_python<'py>(
     let mut ctl = PyController {
         obj: obj.clone().unbind(),
         error: None,
+        shared: None,
     };
     let out = bridge::run_user(scn, &label, &mut ctl, series, duration, dt);
     if let Some((t, e)) = ctl.error.take() {
@@ -794,7 +832,7 @@ fn absolute_dir(py: Python<'_>, dir: PathBuf) -> PyResult<PathBuf> {
 
 /// The columns of a sweep's runs and its summaries.
 #[pyfunction]
-#[pyo3(signature = (spec, jobs=None, shard=None, lanes=4, lane_math="exact"))]
+#[pyo3(signature = (spec, jobs=None, shard=None, lanes=4, lane_math="exact", controllers=None))]
 fn sweep<'py>(
     py: Python<'py>,
     spec: PyRef<'py, PySweepSpec>,
@@ -802,7 +840,47 @@ fn sweep<'py>(
     shard: Option<&Bound<'py, PyAny>>,
     lanes: u64,
     lane_math: &str,
+    controllers: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    // Python controllers: label -> factory(scenario) -> object, one per run; their first
+    // exception is raised after the sweep; they run serially (the GIL).
+    let shared: SharedError = Default::default();
+    let mut users = Vec::new();
+    for (label, factory) in controllers.into_iter().flat_map(|d| d.iter()) {
+        let label: String = label.extract()?;
+        if !factory.is_callable() {
+            return Err(PyTypeError::new_err(format!(
+                "controllers[{label:?}] must be a factory: a callable(scenario) -> controller"
+            )));
+        }
+        let factory = factory.unbind();
+        let slot = shared.clone();
+        let name = label.clone();
+        users.push(neurotrack::sweep::SweepUser {
+            label,
+            factory: Box::new(move |scn: &neurotrack::Scenario| {
+                let made = Python::attach(|py| {
+                    let s = Py::new(py, PyScenario { inner: scn.clone() })?;
+                    factory.bind(py).call1((s,)).map(|o| o.unbind())
+                });
+                match made {
+                    Ok(obj) => Box::new(PyController {
+                        obj,
+                        error: None,
+                        shared: Some((slot.clone(), name.clone())),
+                    }) as Box<dyn neurotrack::UserController>,
+                    Err(e) => {
+                        let msg = format!("the factory of `{name}` raised: {e}");
+                        let mut g = slot.lock().unwrap_or_else(|p| p.into_inner());
+                        if g.is_none() {
+                            *g = Some((name.clone(), 0.0, e));
+                        }
+                        Box::new(FactoryRaised(msg))
+                    }
+                }
+            }),
+        });
+    }
     let shard = match shard {
         None => None,
         Some(s) if s.is_instance_of::<PyString>() => {
@@ -831,9 +909,17 @@ fn sweep<'py>(
         }
         other => other,
     };
+    let jobs = if users.is_empty() { jobs } else { Some(1) };
     let outcome = detach_cancellable(py, |progress| {
-        bridge::sweep(spec_ref, jobs, shard, lanes, lane_math, progress)
-    })?;
+        bridge::sweep(spec_ref, jobs, shard, lanes, lane_math, &users, progress)
+    });
+    let kept = shared.lock().unwrap_or_else(|p| p.into_inner()).take();
+    if let Some((label, t, e)) = kept {
+        let note = format!("raised by the controller `{label}` at t = {t} s (in a sweep)");
+        let _ = e.value(py).call_method1("add_note", (note,));
+        return Err(e);
+    }
+    let outcome = outcome?;
     let rows = &outcome.rows;
     let d = PyDict::new(py);
     let samples: Vec<i64> = rows.iter().map(|r| r.sample as i64).collect();

@@ -99,3 +99,23 @@ def test_the_overhead_per_step_is_measured_not_asserted(capsys):
     calls_s = time.perf_counter() - t0
     with capsys.disabled():
         print(f"\n  10,001 steps: run {run_s * 1e6 / 10001:.2f} us/step, bare calls {calls_s * 1e6 / 10001:.2f} us/step")
+
+
+def test_a_sweep_of_python_controllers_equals_the_built_in_law_and_raises_their_exception():
+    spec = nt.SweepSpec.from_toml(
+        'name = "py"\nbase = "paper"\ncontrollers = ["kanayama"]\nduration = 2.0\n'
+        '[monte_carlo]\nsamples = 3\nseed = 5\n[monte_carlo.params]\n'
+        '"initial_pose.x" = { uniform = [0.95, 1.05] }\n'
+    )
+    res = nt.sweep(spec, controllers={"py-kanayama": lambda scenario: PyKanayama()})
+    runs = res.runs
+    assert list(runs["controller"]) == ["kanayama", "py-kanayama"] * 3
+    rms = runs["metrics"]["rms_e"]
+    for i in range(0, 6, 2):
+        a, b = rms[i + 1], rms[i]
+        assert abs(a - b) <= 1e-9 * b, (a, b)
+    assert res.summary["controllers"] == ["kanayama", "py-kanayama"]
+    with pytest.raises(ZeroDivisionError):
+        nt.sweep(spec, controllers={"raises": lambda scenario: Raises()})
+    with pytest.raises(TypeError):
+        nt.sweep(spec, controllers={"x": PyKanayama()})

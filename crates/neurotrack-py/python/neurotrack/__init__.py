@@ -303,6 +303,7 @@ def sweep(
     shard: Union[None, str, Tuple[int, int]] = None,
     lanes: int = 4,
     lane_math: str = "exact",
+    controllers: Optional[Dict[str, Any]] = None,
 ) -> SweepResult:
     """Run a grid or Monte-Carlo sweep in parallel, as ``neurotrack sweep`` does (nothing written).
 
@@ -315,11 +316,16 @@ def sweep(
             eight on AVX-512) or ``1``, as ``--lanes``; the results are the same bit for bit.
         lane_math: ``"exact"`` or ``"vector"``, as ``--lane-math``: accepted and without
             effect (both give the same bits).
+        controllers: your own controllers, ``{label: factory}``, run on every sample after the
+            spec's: ``factory(scenario)`` makes the controller of one run (an object with
+            ``update(t, pose, ref) -> (v, omega)``, see :func:`run`). With them the sweep runs
+            serially (``jobs = 1``: every call holds the GIL); the first exception they raise
+            is raised after the sweep, with a note giving the label and ``t``.
 
     The GIL is released; Ctrl-C cancels between chunks of about ``2 * jobs`` samples.
     The rows and summary are the same as the CLI's runs.csv and summary.json.
     """
-    d = _native.sweep(spec, jobs, shard, lanes, lane_math)
+    d = _native.sweep(spec, jobs, shard, lanes, lane_math, controllers)
     runs = {k: d[k] for k in ("sample", "controller", "status", "message", "params", "metrics")}
     return SweepResult(runs, _json.loads(d["summary_json"]), d["summary_md"], tuple(d["shard"]))
 

@@ -173,8 +173,10 @@ def sweep(
     shard: Union[None, str, Tuple[int, int]] = None,
     lanes: int = 4,
     lane_math: str = "exact",
+    controllers: Optional[Dict[str, Any]] = None,
 ) -> SweepResult:
     """Run a sweep in parallel (GIL released, Ctrl-C between chunks); ``lanes`` 4 or 1;
+    ``controllers`` ``{label: factory(scenario) -> controller}`` adds your own (then serially);
     ``lane_math`` ``"exact"`` or ``"vector"``. ``jobs`` above the runs of the shard or 4 per
     available core is lowered to that, with a RuntimeWarning."""
 
