@@ -122,6 +122,68 @@ pub fn to_toml(scn: &Scenario) -> String {
     scn.to_toml()
 }
 
+/// The value at a dotted path of the complete scenario (numeric components index arrays), as
+/// JSON text; the whole scenario for the empty path. An unknown path is a configuration error
+/// naming it and the keys known where it stops.
+pub fn get_json(scn: &Scenario, path: &str) -> Result<String, Error> {
+    let full: toml::Table =
+        toml::from_str(&scn.to_toml()).map_err(|e| Error::parse("scenario", e))?;
+    let mut v = toml::Value::Table(full);
+    if !path.is_empty() {
+        check_path(path)?;
+        for part in path.split('.') {
+            let next = match &v {
+                toml::Value::Table(t) => t.get(part).cloned().ok_or_else(|| {
+                    let known: Vec<&str> = t.keys().map(String::as_str).collect();
+                    Error::config(
+                        path,
+                        format!("no field `{part}` here; known: {}", known.join(", ")),
+                    )
+                })?,
+                toml::Value::Array(a) => part
+                    .parse::<usize>()
+                    .ok()
+                    .and_then(|i| a.get(i).cloned())
+                    .ok_or_else(|| {
+                        Error::config(
+                            path,
+                            format!("`{part}` is not an index of this list of {}", a.len()),
+                        )
+                    })?,
+                _ => {
+                    return Err(Error::config(
+                        path,
+                        format!("`{part}`: the value before it has no fields"),
+                    ))
+                }
+            };
+            v = next;
+        }
+    }
+    serde_json::to_string(&v).map_err(|e| Error::Json {
+        what: path.to_string(),
+        source: e,
+    })
+}
+
+/// A scenario from JSON text of a complete or partial scenario table (as `to_dict` gives it,
+/// `base` allowed), validated as a TOML file is; refused above the cap of a file.
+pub fn from_json(text: &str) -> Result<Scenario, Error> {
+    check_text_size(text, "a scenario dict")?;
+    let v: toml::Value = serde_json::from_str(text).map_err(|e| Error::Json {
+        what: "the scenario dict".into(),
+        source: e,
+    })?;
+    let toml::Value::Table(t) = v else {
+        return Err(Error::config(
+            "scenario",
+            "a scenario is a dict of its fields",
+        ));
+    };
+    let text = toml::to_string(&t).map_err(|e| Error::config("scenario", e.to_string()))?;
+    from_toml(&text)
+}
+
 /// The CLI's validation of a scenario as `run` does it before simulating, in its order: the
 /// step count (whole steps of `dt`, O(1)), the scenario's rules, then the rules of its own
 /// controller, checked by building it with the library's `controllers::build` (so a controller

@@ -369,6 +369,30 @@ impl PyScenario {
         bridge::to_toml(&self.inner)
     }
 
+    /// The value of one field by its dotted path (as `set` takes it; numeric components index
+    /// arrays), as Python data (float, int, bool, str, list, dict) of the complete scenario;
+    /// ConfigError for an unknown path, naming the keys known where it stops.
+    fn get<'py>(&self, py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyAny>> {
+        let text = bridge::get_json(&self.inner, path).map_err(|e| lib_err(py, e))?;
+        py.import("json")?.call_method1("loads", (text,))
+    }
+
+    /// The complete scenario as a dict (the table `to_toml` prints; `from_dict` reads it back).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.get(py, "")
+    }
+
+    /// A scenario from a dict of its fields (complete, as `to_dict` gives it, or partial with
+    /// `base`), read as `from_toml` reads a file (unknown keys and wrong types: ParseError;
+    /// `check()` validates the rules).
+    #[staticmethod]
+    fn from_dict(py: Python<'_>, d: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let text: String = py.import("json")?.call_method1("dumps", (d,))?.extract()?;
+        py.detach(|| bridge::from_json(&text))
+            .map(|inner| Self { inner })
+            .map_err(|e| lib_err(py, e))
+    }
+
     /// Set one field by its dotted path (e.g. `"disturbance.d2.offset"`; numeric components
     /// index arrays: `"disturbance.d1.sines.0.amp"`), then validate the whole scenario as the CLI
     /// does. On error (ConfigError with `.field` and `.rule`) the scenario is unchanged.

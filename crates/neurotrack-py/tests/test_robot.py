@@ -72,3 +72,4 @@ def test_robot_check_from_python_equals_the_cli_and_refuses_a_robotless_scenario
     assert on_disk == check
     with pytest.raises(nt.ConfigError):
         nt.robot_check(scn, tmp_path / "bad", controllers=["nope"])
+

@@ -51,6 +51,13 @@ class Scenario:
         FIFO or a device). Raises OutputError if it cannot be read."""
     def to_toml(self) -> str:
         """The complete scenario as TOML text (as ``neurotrack presets --show`` prints it)."""
+    def get(self, path: str) -> Any:
+        """The value of one field by its dotted path, as Python data (ConfigError if unknown)."""
+    def to_dict(self) -> Dict[str, Any]:
+        """The complete scenario as a dict (the table ``to_toml`` prints)."""
+    @staticmethod
+    def from_dict(d: Mapping[str, Any]) -> "Scenario":
+        """A scenario from a dict of its fields, read as ``from_toml`` reads a file."""
     def set(self, path: str, value: _Value) -> None:
         """Set one field by its dotted path (``"disturbance.d2.offset"``, ``"reference.sines.0.amp"``),
         then validate the whole scenario as the CLI does (same rules and messages). Raises
