@@ -36,7 +36,7 @@ fn last_error() -> String {
         .to_str()
         .unwrap()
         .to_string();
-    assert_eq!(n, s.len().max(n.min(511)));
+    assert_eq!(s.len(), n.min(buf.len() - 1));
     s
 }
 

@@ -3,7 +3,6 @@ gives the built-in kanayama's metrics to round-off), its label, its reset, and i
 raised with the time."""
 
 import math
-import time
 
 import pytest
 
@@ -79,26 +78,6 @@ def test_bad_controllers_and_labels_are_refused():
 
     with pytest.raises(TypeError):
         nt.run(scn, controller=Wrong(), duration=1)
-
-
-def test_the_overhead_per_step_is_measured_not_asserted(capsys):
-    # The per-step cost beyond the Python call itself: a run of a trivial controller against
-    # the same number of bare calls (docs/performance.md records the figure; not asserted).
-    class Feedforward:
-        def update(self, t, pose, ref):
-            return ref[3], ref[4]
-
-    scn = nt.Scenario.preset("paper")
-    ctl = Feedforward()
-    t0 = time.perf_counter()
-    nt.run(scn, controller=ctl, duration=10, series=False)
-    run_s = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    for k in range(10001):
-        ctl.update(k * 1e-3, (0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.4, 0.1))
-    calls_s = time.perf_counter() - t0
-    with capsys.disabled():
-        print(f"\n  10,001 steps: run {run_s * 1e6 / 10001:.2f} us/step, bare calls {calls_s * 1e6 / 10001:.2f} us/step")
 
 
 def test_a_sweep_of_python_controllers_equals_the_built_in_law_and_raises_their_exception():

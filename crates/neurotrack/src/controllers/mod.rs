@@ -249,7 +249,8 @@ pub fn fosm(scn: &Scenario) -> Result<Fosm> {
 /// The Regulated Pure Pursuit controller of `scn` on its reference's path, validated.
 pub fn rpp(scn: &Scenario) -> Result<Rpp<crate::RefPath>> {
     let p = scn.controllers.rpp;
-    p.validate().map_err(|e| param_error("rpp", e))?;
+    p.validate()
+        .map_err(|e| param_error(ControllerKind::Rpp.section(), e))?;
     Ok(Rpp::new(p, scn.path()?))
 }
 
@@ -257,7 +258,8 @@ pub fn rpp(scn: &Scenario) -> Result<Rpp<crate::RefPath>> {
 /// constraints, validated.
 pub fn mpc(scn: &Scenario) -> Result<Mpc<crate::RefPath>> {
     let p = scn.controllers.mpc;
-    p.validate().map_err(|e| param_error("mpc", e))?;
+    p.validate()
+        .map_err(|e| param_error(ControllerKind::Mpc.section(), e))?;
     let limits = match scn.robot_cfg()? {
         None => MpcLimits::NONE,
         Some(r) => {
