@@ -44,6 +44,7 @@ pub mod paper;
 mod param;
 mod plant;
 pub mod reference;
+mod requirements;
 mod robot;
 mod sigmoid;
 mod sim;
@@ -61,6 +62,10 @@ pub use metrics::{Metrics, MetricsAccumulator, N_METRICS};
 pub use ode::{rk4_step, rk4_step_lanes, rk4_step_staged, LaneState, OdeState, ScalarState, Stage};
 pub use param::{positive, InvalidParam};
 pub use plant::{unicycle_rate, unicycle_rate_lanes, Input, LaneInput, LanePose, Pose};
+pub use requirements::{
+    BoundAfter, Margin, Requirement, Requirements, RequirementsAccumulator, RequirementsOutcome,
+    N_REQUIREMENTS,
+};
 pub use robot::{
     limit_command, quantise, quantise_pose, Robot, StatesInput, Wheels, MAX_IN_FLIGHT,
 };

@@ -11,9 +11,26 @@ use neurotrack_core::lanes::kernel::{run_batch, BatchControllers, BatchEnd, Lane
 use neurotrack_core::lanes::{F64x, Real};
 use neurotrack_core::lanes::{LaneConfig, LaneControl, LaneOutcome, LaneRunner, LaneSimulator};
 use neurotrack_core::prelude::*;
-use neurotrack_core::{divergence_bound, MeasurementNoise, MetricsAccumulator, WeightMode};
+use neurotrack_core::{
+    divergence_bound, BoundAfter, MeasurementNoise, MetricsAccumulator, Requirements,
+    RequirementsAccumulator, WeightMode,
+};
 
 const DT: f64 = 1e-3;
+
+/// Every requirement, with bounds that some lanes break (so that margins of both signs, and of
+/// stopped runs, are compared lane against scalar).
+const REQ: Requirements = Requirements {
+    error_after: Some(BoundAfter {
+        t: 0.5,
+        bound: 0.02,
+    }),
+    lateral_after: Some(BoundAfter { t: 0.2, bound: 0.5 }),
+    v_max: Some(1.2),
+    omega_max: Some(2.5),
+    barrier: true,
+    no_divergence: true,
+};
 
 /// The application's scalar run loop (`neurotrack::runner`): metrics online, the divergence
 /// bound from `|e(0)|`, the stop and the time simulated.
@@ -22,15 +39,21 @@ fn scalar_run<C: Controller>(cfg: SimConfig, ctl: C, n: u64, bbox: f64) -> LaneO
     let mut sim = match Simulator::new(path, ctl, cfg) {
         Ok(s) => s,
         Err(f) => {
+            // The lanes know from the controller whether it has a barrier (the DNN ones).
+            let has_barrier = std::any::type_name::<C>().contains("DnnIsm");
             return LaneOutcome {
                 metrics: Metrics::NONE,
                 fault: Some(f),
                 simulated_s: 0.0,
-            }
+                requirements: RequirementsAccumulator::new(REQ, has_barrier).finish(Some(&f)),
+            };
         }
     };
     let period = cfg.robot.map_or(1, |r| r.period);
     let mut acc = MetricsAccumulator::new(1.0).with_control_period(period);
+    // The barrier's bound: the paper's `Delta^+`, which every DNN controller of these tests has.
+    let mut req = None;
+    let mut e_bound = f64::INFINITY;
     let mut fault = None;
     for k in 0..=n {
         let rec = match sim.sample() {
@@ -41,10 +64,18 @@ fn scalar_run<C: Controller>(cfg: SimConfig, ctl: C, n: u64, bbox: f64) -> LaneO
             }
         };
         if k == 0 {
-            sim.set_divergence_bound(divergence_bound(bbox, rec.e.norm()));
+            e_bound = divergence_bound(bbox, rec.e.norm());
+            sim.set_divergence_bound(e_bound);
         }
+        let has_barrier = rec.diag.barrier.is_finite();
+        let r = req.get_or_insert(RequirementsAccumulator::new(REQ, has_barrier));
         let (lateral, heading) = path_errors_lanes(&rec.pose.into(), &rec.r, rec.r.theta_d);
         acc.push_errors(rec.t, rec.e.norm(), lateral, heading);
+        r.push_errors(rec.t, rec.e.norm(), lateral, e_bound);
+        r.push_barrier(rec.t, rec.diag.barrier, DnnParams::paper().delta_bar);
+        if k < n {
+            r.push_command(rec.t, rec.commanded.v, rec.commanded.omega);
+        }
         if k == n {
             break;
         }
@@ -58,6 +89,9 @@ fn scalar_run<C: Controller>(cfg: SimConfig, ctl: C, n: u64, bbox: f64) -> LaneO
         metrics: acc.finish(),
         fault,
         simulated_s: sim.time(),
+        requirements: req
+            .unwrap_or(RequirementsAccumulator::new(REQ, false))
+            .finish(fault.as_ref()),
     }
 }
 
@@ -74,6 +108,7 @@ fn lane_run<T: Real, C: LaneControl + Clone>(
         n_steps: n,
         window_start: 1.0,
         bbox_diagonal: bbox,
+        requirements: REQ,
     };
     let out = runner.run(&mut sim, |_| true).unwrap();
     out[..T::LANES].to_vec()
@@ -147,6 +182,16 @@ fn assert_same(got: &LaneOutcome, want: &LaneOutcome, what: &str) {
         "{what}: metrics against the scalar run"
     );
     assert_eq!(got.fault, want.fault, "{what}: stop");
+    // The margins through their `Debug` text, which tells NaN and the sign of zero apart.
+    assert_eq!(
+        format!("{:?}", got.requirements),
+        format!("{:?}", want.requirements),
+        "{what}: requirements' margins against the scalar run"
+    );
+    assert!(
+        got.requirements.iter().count() >= 5,
+        "{what}: every requirement but the barrier applies"
+    );
     assert_eq!(
         got.simulated_s.to_bits(),
         want.simulated_s.to_bits(),
@@ -427,6 +472,7 @@ fn every_available_kernel_gives_the_scalar_runs_bit_for_bit() {
         n_steps: n,
         window_start: 1.0,
         bbox_diagonal: 2.8,
+        requirements: REQ,
     };
     for isa in LaneIsa::ALL {
         if !isa.available() {

@@ -280,6 +280,7 @@ fn lanes_with_a_robot_are_the_scalar_runs_bit_for_bit() {
         n_steps: STEPS,
         window_start: 1.0,
         bbox_diagonal: 2.8,
+        requirements: Default::default(),
     };
     let lane_cfg = LaneConfig::<F64x<4>>::gather(&cfgs).expect("one structure");
     let lane_ctl = DnnIsm::gather::<F64x<4>>(&ctls).expect("one structure");

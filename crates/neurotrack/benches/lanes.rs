@@ -67,6 +67,7 @@ fn time_kernel(
             n_steps: n,
             window_start: 0.0,
             bbox_diagonal: f64::NAN,
+            requirements: Default::default(),
         };
         let start = Instant::now();
         let end = black_box(run_batch(kernel.isa(), ctls, &cfgs, &path, runner, |_| {

@@ -80,6 +80,7 @@ fn main() {
         n_steps: n,
         window_start: 0.0,
         bbox_diagonal: f64::NAN,
+        requirements: Default::default(),
     };
     let done = match run_batch(kernel.isa(), ctls, &cfgs, &path, runner, |_| true) {
         BatchEnd::Done(o) => o[..w].iter().filter(|o| o.fault.is_none()).count(),

@@ -95,6 +95,7 @@ mod paper;
 pub mod plugin;
 mod progress;
 mod report;
+mod requirements;
 mod robot_check;
 mod runner;
 pub mod scenario;
@@ -112,6 +113,7 @@ pub use paper::{
 };
 pub use progress::{NoProgress, Progress};
 pub use report::{design_html, metrics_markdown, sig4};
+pub use requirements::{MarginJson, RequirementSummary, RequirementsJson};
 pub use robot_check::{
     fit_time_scale, robot_check, verdicts_markdown, RobotCheck, RobotCheckOptions, TimeScale,
     Timing, Verdict, HEADROOM, PERIODS_S,

@@ -4,12 +4,13 @@
 use crate::controllers::{ControllerId, ControllerKind, UserController, UserLaw, WithController};
 use crate::error::{Error, Result};
 use crate::progress::Progress;
+use crate::requirements::RequirementsJson;
 use crate::scenario::{Checked, Scenario};
 use crate::status::RunStatus;
 use neurotrack_core::controllers::Controller;
 use neurotrack_core::prelude::*;
 use neurotrack_core::StepRecord;
-use neurotrack_core::{Metrics, MetricsAccumulator, N_METRICS};
+use neurotrack_core::{Metrics, MetricsAccumulator, RequirementsAccumulator, N_METRICS};
 use serde::Serialize;
 use std::collections::TryReserveError;
 
@@ -183,6 +184,9 @@ pub struct RunResult {
     /// A user controller's own report ([`UserController::report`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub report: Option<serde_json::Value>,
+    /// The margins of the scenario's `[requirements]` (absent without requirements).
+    #[serde(skip_serializing_if = "RequirementsJson::is_empty")]
+    pub requirements: RequirementsJson,
     /// Validation warnings (serialised in full; displayed short).
     pub warnings: Vec<crate::error::Warning>,
     /// The recorded series (not serialised into metrics.json).
@@ -648,14 +652,17 @@ fn simulate_into<C: Controller + Reporting>(
         rho: ctl.rho(),
         mpc: None,
         report: None,
+        requirements: RequirementsJson::default(),
         warnings: Vec::new(),
         series: Vec::new(),
     };
     let bound = ctl.barrier_bound();
+    let mut req = RequirementsAccumulator::new(scn.requirements.to_core(), bound.is_some());
     let path = scn.path().expect("validated by check()");
     let mut sim = match Simulator::new(path, ctl, cfg) {
         Ok(s) => s,
         Err(f) => {
+            result.requirements = (&req.finish(Some(&f))).into();
             result.status = RunStatus::from(&f);
             result.message = Some(f.to_string());
             return Ok(result);
@@ -673,6 +680,7 @@ fn simulate_into<C: Controller + Reporting>(
     let mut diag = DiagAccumulator::new();
     progress.start(n_steps, &format!("{} / {kind}", scn.name));
     let mut fault = None;
+    let mut e_bound = f64::INFINITY;
     for k in 0..=n_steps {
         let rec = match sim.sample() {
             Ok(r) => r,
@@ -682,11 +690,21 @@ fn simulate_into<C: Controller + Reporting>(
             }
         };
         if k == 0 {
-            sim.set_divergence_bound(neurotrack_core::divergence_bound(bbox, rec.e.norm()));
+            e_bound = neurotrack_core::divergence_bound(bbox, rec.e.norm());
+            sim.set_divergence_bound(e_bound);
         }
         let (lateral, heading) =
             neurotrack_core::error::path_errors_lanes(&rec.pose.into(), &rec.r, rec.r.theta_d);
         acc.push_errors(rec.t, rec.e.norm(), lateral, heading);
+        if req.is_active() {
+            req.push_errors(rec.t, rec.e.norm(), lateral, e_bound);
+            if let Some(b) = bound {
+                req.push_barrier(rec.t, rec.diag.barrier, b);
+            }
+            if k < n_steps {
+                req.push_command(rec.t, rec.commanded.v, rec.commanded.omega);
+            }
+        }
         diag.push(&rec);
         if let Some(sink) = sink.as_deref_mut() {
             sink.push(&Row::from_record(&rec));
@@ -718,6 +736,7 @@ fn simulate_into<C: Controller + Reporting>(
         result.last_state = Some([p.x, p.y, p.theta]);
     }
     result.metrics = acc.finish().into();
+    result.requirements = (&req.finish(fault.as_ref())).into();
     result.status = result
         .status
         .tracking_rule(result.metrics.rms_e, scn.initial_error().norm());

@@ -282,8 +282,9 @@ fn csv_writers_never_write_non_finite_values() {
             m
         },
         message: None,
+        requirements: Default::default(),
     };
-    let csv = String::from_utf8(neurotrack::sweep::runs_csv(&[], &[row]).unwrap()).unwrap();
+    let csv = String::from_utf8(neurotrack::sweep::runs_csv(&[], &[], &[row]).unwrap()).unwrap();
     let line = csv.lines().nth(1).unwrap();
     assert!(
         !line.to_lowercase().contains("nan") && !line.contains("inf"),

@@ -552,6 +552,8 @@ pub struct LaneDnnIsm<T> {
     surface_origin: Vector3<T>,
     /// The sample's activations and `cos(e1)`, for RK4's first stage.
     sampled: Option<(Matrix3<T>, Vector2<T>, T)>,
+    /// `Delta^T P Delta` at the last sample (`NaN` before the first).
+    last_barrier: T,
 }
 
 impl<T: Real> LaneDnnIsm<T> {
@@ -578,6 +580,7 @@ impl<T: Real> LaneDnnIsm<T> {
             e_hat_0: gm(c, |x| x.e_hat_0),
             surface_origin: Vector3::zeros(),
             sampled: None,
+            last_barrier: T::splat(f64::NAN),
         }
     }
 
@@ -632,6 +635,7 @@ impl<T: Real> LaneDnnIsm<T> {
         let cos_e1 = sin_cos(ctx.e[0]).1;
         let input = inputs_from_virtual_lanes(&ctx.r, cos_e1, &tau);
         self.sampled = Some((s1, s2, cos_e1));
+        self.last_barrier = barrier;
         faults.non_finite(!input.finite_bits() & lanes_mask::<T>());
         Sampled {
             input,
@@ -673,6 +677,11 @@ impl<T: Real> LaneController<T> for LaneDnnIsm<T> {
     ) -> (LaneInput<T>, Vector2<T>) {
         let out = self.sample_full(ctx, x, faults);
         (out.input, out.u0)
+    }
+
+    #[inline(always)]
+    fn barrier(&self) -> Option<(T, T)> {
+        Some((self.last_barrier, self.gains.delta_bar))
     }
 
     /// The identifier (13)-(14) and the integrand of (21) while `input` and `u0` are held.

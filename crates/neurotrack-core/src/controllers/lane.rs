@@ -152,6 +152,13 @@ pub trait LaneController<T: Real> {
         input: &LaneInput<T>,
         faults: &mut LaneFaults,
     ) -> Self::State;
+
+    /// `(Delta^T P Delta, Delta^+)` at the last sample, for a controller with a barrier (the
+    /// DNN controllers, eq. (14)'s barrier Lyapunov function); `None` without one.
+    #[inline(always)]
+    fn barrier(&self) -> Option<(T, T)> {
+        None
+    }
 }
 
 /// A controller without state over lanes (see

@@ -12,6 +12,7 @@ use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::ode::{rk4_step_lanes, LaneState, Stage};
 use crate::plant::{unicycle_rate_lanes as unicycle_rate, LaneInput, LanePose};
 use crate::reference::{sample, Path, RefSample};
+use crate::requirements::{Requirements, RequirementsAccumulator, RequirementsOutcome};
 use crate::robot::{limit_command, quantise_pose, InFlight, Robot, StatesInput};
 use crate::sim::{
     divergence_bound, reference_finite, MeasurementNoise, Quantity, SimConfig, SimFault, StopReason,
@@ -750,6 +751,8 @@ pub struct LaneOutcome {
     pub fault: Option<SimFault>,
     /// The time simulated, s.
     pub simulated_s: f64,
+    /// The margins of [`LaneRunner::requirements`].
+    pub requirements: RequirementsOutcome,
 }
 
 /// The run loop of the application's scalar runs (metrics online, the divergence rule set from
@@ -764,6 +767,8 @@ pub struct LaneRunner {
     /// [`reference_bbox_diagonal`](crate::reference_bbox_diagonal)) for the divergence bound;
     /// `NaN` or infinite: no bound.
     pub bbox_diagonal: f64,
+    /// The requirements whose margins each lane reports.
+    pub requirements: Requirements,
 }
 
 impl LaneRunner {
@@ -780,6 +785,8 @@ impl LaneRunner {
         let period = sim.cfg.robot.map_or(1, |r| r.period);
         let mut acc =
             [MetricsAccumulator::new(self.window_start).with_control_period(period); MAX_LANES];
+        let has_barrier = sim.controller().barrier().is_some();
+        let mut req = [RequirementsAccumulator::new(self.requirements, has_barrier); MAX_LANES];
         let lanes = |bits: u64| (0..T::LANES).filter(move |i| bits & (1 << i) != 0);
         for k in 0..=n {
             if sim.live() == 0 {
@@ -798,6 +805,21 @@ impl LaneRunner {
             let (lateral, heading) = path_errors_lanes(&rec.pose, &rec.r, rec.theta_d);
             for i in lanes(ok) {
                 acc[i].push_errors(rec.t, e_norm.lane(i), lateral.lane(i), heading.lane(i));
+            }
+            if req[0].is_active() {
+                let bounds = *sim.divergence_bounds();
+                let barrier = sim.controller().barrier();
+                for i in lanes(ok) {
+                    let r = &mut req[i];
+                    r.push_errors(rec.t, e_norm.lane(i), lateral.lane(i), bounds[i]);
+                    if let Some((value, bound)) = barrier {
+                        r.push_barrier(rec.t, value.lane(i), bound.lane(i));
+                    }
+                    if k < n {
+                        let c = &rec.commanded;
+                        r.push_command(rec.t, c.v.lane(i), c.omega.lane(i));
+                    }
+                }
             }
             if k == n {
                 break;
@@ -820,6 +842,7 @@ impl LaneRunner {
                 metrics: acc[i].finish(),
                 fault,
                 simulated_s: k as f64 * dt,
+                requirements: req[i].finish(fault.as_ref()),
             }
         }))
     }

@@ -131,6 +131,32 @@ pub const FIELD_DOCS: &[(&str, &str)] = &[
     ("saturation.v_max", "m/s; > 0"),
     ("saturation.omega_max", "rad/s; > 0"),
     (
+        "requirements",
+        "what a run must hold, each with a robustness margin (signed distance to violation)",
+    ),
+    (
+        "requirements.error_after",
+        "|e| <= bound for every t >= t: { t = s in [0, duration], bound = m > 0 }",
+    ),
+    (
+        "requirements.lateral_after",
+        "|lateral error| <= bound for every t >= t: { t = s, bound = m > 0 }",
+    ),
+    ("requirements.error_after.t", "start of the window, s; in [0, duration]"),
+    ("requirements.error_after.bound", "m; > 0"),
+    ("requirements.lateral_after.t", "start of the window, s; in [0, duration]"),
+    ("requirements.lateral_after.bound", "m; > 0"),
+    ("requirements.v_max", "the commanded |v| <= v_max, m/s; > 0"),
+    ("requirements.omega_max", "the commanded |omega| <= omega_max, rad/s; > 0"),
+    (
+        "requirements.barrier",
+        "Delta^T P Delta < Delta^+ throughout (DNN controllers; others have no barrier)",
+    ),
+    (
+        "requirements.no_divergence",
+        "|e| stays within the divergence bound throughout",
+    ),
+    (
         "robot",
         "the robot between the controller and the plant: control period, delay, limits",
     ),

@@ -61,6 +61,9 @@ pub struct Scenario {
     /// Optional robot between the controller and the plant (control period, delay, limits).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot: Option<RobotSpec>,
+    /// What a run must hold, with robustness margins (none by default).
+    #[serde(default, skip_serializing_if = "RequirementsCfg::is_empty")]
+    pub requirements: RequirementsCfg,
     /// Parameters of every controller.
     #[serde(default)]
     pub controllers: ControllersCfg,

@@ -351,6 +351,66 @@ pub struct RobotCfg {
     pub held_measurement: Option<bool>,
 }
 
+/// `[requirements]`: what a run must hold, each with a robustness margin
+/// ([`neurotrack_core::Requirements`] states the semantics). Every field is optional.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct RequirementsCfg {
+    /// `|e| <= bound` for every `t >= t`, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error_after: Option<BoundAfterCfg>,
+    /// `|lateral error| <= bound` for every `t >= t`, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lateral_after: Option<BoundAfterCfg>,
+    /// The commanded `|v| <= v_max`, m/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub v_max: Option<f64>,
+    /// The commanded `|omega| <= omega_max`, rad/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub omega_max: Option<f64>,
+    /// `Delta^T P Delta < Delta^+` throughout (DNN runs; other controllers have no barrier).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub barrier: bool,
+    /// `|e|` stays within the divergence bound throughout.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub no_divergence: bool,
+}
+
+impl RequirementsCfg {
+    /// Whether nothing is required.
+    pub fn is_empty(&self) -> bool {
+        self.to_core().is_empty()
+    }
+
+    /// The core's requirements.
+    pub fn to_core(&self) -> neurotrack_core::Requirements {
+        let after = |a: Option<BoundAfterCfg>| {
+            a.map(|a| neurotrack_core::BoundAfter {
+                t: a.t,
+                bound: a.bound,
+            })
+        };
+        neurotrack_core::Requirements {
+            error_after: after(self.error_after),
+            lateral_after: after(self.lateral_after),
+            v_max: self.v_max,
+            omega_max: self.omega_max,
+            barrier: self.barrier,
+            no_divergence: self.no_divergence,
+        }
+    }
+}
+
+/// `{ t = ..., bound = ... }`: a bound that holds from `t` on.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BoundAfterCfg {
+    /// The window's start, s.
+    pub t: f64,
+    /// The bound, m.
+    pub bound: f64,
+}
+
 /// `robot`: a preset's name, or a table.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(untagged)]

@@ -213,11 +213,45 @@ impl Scenario {
         if let Some(r) = self.robot_cfg()? {
             self.check_robot(&r)?;
         }
+        self.check_requirements()?;
         self.controllers.validate()?;
         Ok(Checked {
             d_bounds,
             ref_bounds: (vmin, vmax, wmax),
         })
+    }
+
+    /// The rules of `[requirements]`: bounds > 0 and finite, windows that start inside
+    /// `[0, duration]`.
+    fn check_requirements(&self) -> Result<()> {
+        let r = &self.requirements;
+        for (name, a) in [
+            ("requirements.error_after", r.error_after),
+            ("requirements.lateral_after", r.lateral_after),
+        ] {
+            let Some(a) = a else { continue };
+            if !(a.bound > 0.0) {
+                return Err(err(&format!("{name}.bound"), "must be > 0, m"));
+            }
+            if !(a.t >= 0.0 && a.t <= self.duration) {
+                return Err(err(
+                    &format!("{name}.t"),
+                    format!(
+                        "must be in [0, duration = {}] s (the window [t, T] must hold samples)",
+                        self.duration
+                    ),
+                ));
+            }
+        }
+        for (name, v) in [
+            ("requirements.v_max", r.v_max),
+            ("requirements.omega_max", r.omega_max),
+        ] {
+            if matches!(v, Some(x) if !(x > 0.0)) {
+                return Err(err(name, "must be > 0"));
+            }
+        }
+        Ok(())
     }
 
     /// The rules of `[robot]`: the period and the delay whole multiples of `dt` (the period at

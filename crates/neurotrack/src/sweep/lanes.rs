@@ -3,7 +3,7 @@
 //! lane the scalar run bit for bit.
 
 use super::kernel::LaneKernel;
-use super::run::{outcome_of, Outcome};
+use super::run::Outcome;
 use crate::controllers::ControllerKind;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
@@ -14,7 +14,6 @@ use neurotrack_core::controllers::DnnIsm;
 use neurotrack_core::lanes::kernel::{BatchControllers, BatchEnd};
 use neurotrack_core::lanes::{LaneOutcome, LaneRunner, MAX_LANES};
 use neurotrack_core::SimConfig;
-use neurotrack_core::N_METRICS;
 
 /// How many runs a sweep steps at once per thread.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -115,7 +114,12 @@ fn batch<C: Clone>(
     let (scn0, _) = runs.first()?;
     let shape = |s: &Scenario| {
         let g = RunGrid::of(s);
-        (g.n_steps, s.dt.to_bits(), g.window_start.to_bits())
+        (
+            g.n_steps,
+            s.dt.to_bits(),
+            g.window_start.to_bits(),
+            format!("{:?}", s.requirements),
+        )
     };
     // The references compared bit for bit (`0.0 == -0.0` would let a lane run on another
     // lane's reference): through their `Debug` text, which keeps the sign of zero.
@@ -133,9 +137,7 @@ fn batch<C: Clone>(
     for (j, (scn, checked)) in runs.iter().enumerate() {
         match build(scn, checked) {
             Ok(ctl) => lanes.push((j, ctl, scn.sim_config().expect("validated by check()"))),
-            Err(e) => {
-                outcomes[j] = Some((RunStatus::Invalid, [None; N_METRICS], Some(e.to_string())))
-            }
+            Err(e) => outcomes[j] = Some(Outcome::failed(RunStatus::Invalid, e.to_string())),
         }
     }
     if let Some(last) = lanes.last().cloned() {
@@ -182,6 +184,7 @@ fn simulate(
         n_steps,
         window_start,
         bbox_diagonal,
+        requirements: scn.requirements.to_core(),
     };
     let poll = |_| !progress.cancelled();
     let end =
@@ -197,5 +200,10 @@ fn simulate(
 fn lane_outcome(o: &LaneOutcome) -> Outcome {
     let status = o.fault.as_ref().map_or(RunStatus::Ok, RunStatus::from);
     let message = o.fault.map(|f| f.to_string());
-    outcome_of(status, &MetricsJson::from(o.metrics), message)
+    Outcome::of(
+        status,
+        &MetricsJson::from(o.metrics),
+        message,
+        (&o.requirements).into(),
+    )
 }

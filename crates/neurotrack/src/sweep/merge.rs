@@ -33,6 +33,9 @@ pub struct SweepMeta {
     pub controllers: Vec<ControllerId>,
     /// Parameter paths, sorted.
     pub params: Vec<String>,
+    /// The requirements whose margins runs.csv holds (names, in the order of the columns).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub requirements: Vec<String>,
     /// The sweep file as parsed (JSON).
     pub definition: serde_json::Value,
     /// The resolved base scenario table, with the duration override (JSON).
@@ -267,9 +270,11 @@ pub fn merge_into(
         let p = d.join("runs.csv");
         // Streamed, never read whole: each record is capped, the rows reserved fallibly.
         let file = open_table(&p)?;
+        let reqs = super::runs::requirements_named(&meta.requirements, &d.join("sweep.json"))?;
         let shard_rows = parse_runs_from(
             RecordCap::new(std::io::BufReader::with_capacity(1 << 16, file)),
             &meta.params,
+            &reqs,
             &p,
         )?;
         rows.try_reserve(shard_rows.len())

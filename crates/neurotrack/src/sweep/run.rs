@@ -13,6 +13,7 @@ use crate::controllers::{ControllerId, ControllerKind, UserController};
 use crate::error::{Error, Result};
 use crate::limits;
 use crate::progress::Progress;
+use crate::requirements::RequirementsJson;
 use crate::runner::{run_checked, MetricsJson, RunOptions};
 use crate::scenario::{Checked, ScanCache, Scenario};
 use crate::status::RunStatus;
@@ -110,12 +111,43 @@ impl Progress for CancelOnly<'_> {
     }
 }
 
-/// A run's status, metrics (in [`super::METRICS`] order) and message.
-pub(super) type Outcome = (RunStatus, [Option<f64>; N_METRICS], Option<String>);
+/// What a sweep keeps of a run: its status, metrics (in [`super::METRICS`] order), message and
+/// requirements' margins.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Outcome {
+    pub(super) status: RunStatus,
+    pub(super) metrics: [Option<f64>; N_METRICS],
+    pub(super) message: Option<String>,
+    pub(super) requirements: RequirementsJson,
+}
 
-/// A run's outcome from its status, metrics and message (an empty message is none).
-pub(super) fn outcome_of(status: RunStatus, m: &MetricsJson, message: Option<String>) -> Outcome {
-    (status, m.values(), message.filter(|s| !s.is_empty()))
+impl Outcome {
+    /// A run's outcome from its status, metrics, message (an empty message is none) and
+    /// margins.
+    pub(super) fn of(
+        status: RunStatus,
+        m: &MetricsJson,
+        message: Option<String>,
+        requirements: RequirementsJson,
+    ) -> Self {
+        Self {
+            status,
+            metrics: m.values(),
+            message: message.filter(|s| !s.is_empty()),
+            requirements,
+        }
+    }
+
+    /// A run that could not start or did not finish: `status` (`invalid`, `panicked`), no
+    /// metrics, the message.
+    pub(super) fn failed(status: RunStatus, message: String) -> Self {
+        Self {
+            status,
+            metrics: [None; N_METRICS],
+            message: Some(message),
+            requirements: RequirementsJson::default(),
+        }
+    }
 }
 
 fn run_one(
@@ -137,9 +169,9 @@ fn run_one(
         )
     }));
     Ok(match res {
-        Ok(Ok(r)) => outcome_of(r.status, &r.metrics, r.message),
+        Ok(Ok(r)) => Outcome::of(r.status, &r.metrics, r.message, r.requirements),
         Ok(Err(Error::Cancelled)) => return Err(Error::Cancelled),
-        Ok(Err(e)) => (RunStatus::Invalid, [None; N_METRICS], Some(e.to_string())),
+        Ok(Err(e)) => Outcome::failed(RunStatus::Invalid, e.to_string()),
         Err(p) => panicked(p.as_ref()),
     })
 }
@@ -151,7 +183,7 @@ fn panicked(p: &(dyn std::any::Any + Send)) -> Outcome {
         .cloned()
         .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
         .unwrap_or_else(|| "panic".into());
-    (RunStatus::Panicked, [None; N_METRICS], Some(msg))
+    Outcome::failed(RunStatus::Panicked, msg)
 }
 
 /// The validation of one sample's scenario, per controller.
@@ -219,7 +251,7 @@ fn user_outcomes(built: &[Built], u: &SweepUser, progress: &dyn Progress) -> Res
         .map(|(_, _, b)| {
             let scn = match b {
                 Ok((scn, _)) => scn,
-                Err(e) => return Ok((RunStatus::Invalid, [None; N_METRICS], Some(e.to_string()))),
+                Err(e) => return Ok(Outcome::failed(RunStatus::Invalid, e.to_string())),
             };
             let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 let id = ControllerId::user(&u.label)?;
@@ -235,9 +267,9 @@ fn user_outcomes(built: &[Built], u: &SweepUser, progress: &dyn Progress) -> Res
                 crate::runner::simulate(scn, id, crate::controllers::UserLaw(ctl), opts)
             }));
             match run {
-                Ok(Ok(r)) => Ok(outcome_of(r.status, &r.metrics, r.message)),
+                Ok(Ok(r)) => Ok(Outcome::of(r.status, &r.metrics, r.message, r.requirements)),
                 Ok(Err(Error::Cancelled)) => Err(Error::Cancelled),
-                Ok(Err(e)) => Ok((RunStatus::Invalid, [None; N_METRICS], Some(e.to_string()))),
+                Ok(Err(e)) => Ok(Outcome::failed(RunStatus::Invalid, e.to_string())),
                 Err(p) => Ok(panicked(p.as_ref())),
             }
         })
@@ -263,13 +295,10 @@ fn chunk_outcomes(
             Ok((scn, checks)) => match checks.for_controller(c) {
                 Ok(checked) => runnable.push((j, (scn, checked))),
                 Err(msg) => {
-                    outcomes[j] =
-                        Some((RunStatus::Invalid, [None; N_METRICS], Some(msg.to_string())))
+                    outcomes[j] = Some(Outcome::failed(RunStatus::Invalid, msg.to_string()))
                 }
             },
-            Err(e) => {
-                outcomes[j] = Some((RunStatus::Invalid, [None; N_METRICS], Some(e.to_string())))
-            }
+            Err(e) => outcomes[j] = Some(Outcome::failed(RunStatus::Invalid, e.to_string())),
         }
     }
     let runs: Vec<BatchRun> = runnable.iter().map(|(_, r)| *r).collect();
@@ -283,11 +312,11 @@ fn chunk_outcomes(
     };
     match batched {
         Some(done) => {
-            for ((j, (scn, _)), (status, metrics, message)) in runnable.iter().zip(done) {
+            for ((j, (scn, _)), mut o) in runnable.iter().zip(done) {
                 // The not-tracking rule of a scalar run, on the lane's metrics.
-                let (status, message) =
-                    crate::runner::with_tracking_rule(status, &metrics, message, scn);
-                outcomes[*j] = Some((status, metrics, message));
+                (o.status, o.message) =
+                    crate::runner::with_tracking_rule(o.status, &o.metrics, o.message, scn);
+                outcomes[*j] = Some(o);
             }
         }
         None => {
@@ -407,14 +436,15 @@ pub fn run_sweep(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepOutcome> 
                 let mut rows = Vec::with_capacity(built.len() * controllers.len());
                 for (j, (i, params, _)) in built.iter().enumerate() {
                     for (k, c) in ids.iter().enumerate() {
-                        let (status, metrics, message) = by_controller[k][j].clone();
+                        let o = by_controller[k][j].clone();
                         rows.push(RunRow {
                             sample: *i,
                             controller: c.clone(),
                             params: params.clone(),
-                            status,
-                            metrics,
-                            message,
+                            status: o.status,
+                            metrics: o.metrics,
+                            message: o.message,
+                            requirements: o.requirements,
                         });
                     }
                 }

@@ -4,8 +4,9 @@ use super::params::ParamValue;
 use crate::controllers::ControllerId;
 use crate::error::{Error, Result};
 use crate::output::printable;
+use crate::requirements::{csv_cells, csv_columns, parse_csv_cells, RequirementsJson};
 use crate::status::RunStatus;
-use neurotrack_core::N_METRICS;
+use neurotrack_core::{Requirement, N_METRICS};
 use std::path::Path;
 
 /// The metrics of a run, in column order of `runs.csv` (the names of
@@ -28,6 +29,8 @@ pub struct RunRow {
     pub metrics: [Option<f64>; N_METRICS],
     /// Diagnosis when status is not ok.
     pub message: Option<String>,
+    /// The margins of the sweep's requirements.
+    pub requirements: RequirementsJson,
 }
 
 impl RunRow {
@@ -40,21 +43,50 @@ impl RunRow {
     }
 }
 
-/// The header of `runs.csv` for the given (sorted) parameter paths.
-pub fn runs_csv_header(params: &[String]) -> Vec<String> {
+/// The header of `runs.csv` for the given (sorted) parameter paths and requirements: `sample`,
+/// `controller`, the paths, `status`, the metrics, three columns per requirement
+/// (`NAME_margin`, `NAME_satisfied`, `NAME_t_worst`) and `message`.
+pub fn runs_csv_header(params: &[String], requirements: &[Requirement]) -> Vec<String> {
     let mut h = vec!["sample".to_string(), "controller".to_string()];
     h.extend(params.iter().cloned());
     h.push("status".into());
     h.extend(METRICS.iter().map(|m| m.to_string()));
+    h.extend(requirements.iter().flat_map(|r| csv_columns(*r)));
     h.push("message".into());
     h
 }
 
+/// The requirements named in a sweep.json (`what` names it in the message).
+pub fn requirements_named(names: &[String], what: &Path) -> Result<Vec<Requirement>> {
+    names
+        .iter()
+        .map(|n| {
+            Requirement::ALL
+                .into_iter()
+                .find(|r| r.name() == n)
+                .ok_or_else(|| {
+                    Error::io(
+                        what,
+                        format!(
+                            "field `requirements`: unknown requirement `{}`",
+                            printable(n)
+                        ),
+                    )
+                })
+        })
+        .collect()
+}
+
 /// The bytes of `runs.csv`.
-pub fn runs_csv(params: &[String], rows: &[RunRow]) -> Result<Vec<u8>> {
+pub fn runs_csv(
+    params: &[String],
+    requirements: &[Requirement],
+    rows: &[RunRow],
+) -> Result<Vec<u8>> {
     let e = |e: csv::Error| Error::csv("runs.csv", e);
     let mut w = csv::Writer::from_writer(Vec::with_capacity(rows.len() * 160 + 200));
-    w.write_record(runs_csv_header(params)).map_err(e)?;
+    w.write_record(runs_csv_header(params, requirements))
+        .map_err(e)?;
     for r in rows {
         let mut rec = vec![r.sample.to_string(), r.controller.to_string()];
         rec.extend(r.params.iter().map(|v| v.cell()));
@@ -69,6 +101,9 @@ pub fn runs_csv(params: &[String], rows: &[RunRow]) -> Result<Vec<u8>> {
                         .unwrap_or_default()
                 }),
         );
+        for q in requirements {
+            rec.extend(csv_cells(r.requirements.get(*q)));
+        }
         rec.push(r.message.clone().unwrap_or_default());
         w.write_record(&rec).map_err(e)?;
     }
@@ -76,9 +111,15 @@ pub fn runs_csv(params: &[String], rows: &[RunRow]) -> Result<Vec<u8>> {
         .map_err(|err| Error::io("runs.csv", err.into_error()))
 }
 
-/// Parse `runs.csv` bytes written by [`runs_csv`]; the header must match `params`.
-pub fn parse_runs_csv(bytes: &[u8], params: &[String], what: &Path) -> Result<Vec<RunRow>> {
-    parse_runs_from(bytes, params, what)
+/// Parse `runs.csv` bytes written by [`runs_csv`]; the header must match `params` and
+/// `requirements`.
+pub fn parse_runs_csv(
+    bytes: &[u8],
+    params: &[String],
+    requirements: &[Requirement],
+    what: &Path,
+) -> Result<Vec<RunRow>> {
+    parse_runs_from(bytes, params, requirements, what)
 }
 
 /// [`parse_runs_csv`] from a reader (streamed: only one record is held at a time besides the
@@ -87,6 +128,7 @@ pub fn parse_runs_csv(bytes: &[u8], params: &[String], what: &Path) -> Result<Ve
 pub(super) fn parse_runs_from<R: std::io::Read>(
     reader: R,
     params: &[String],
+    requirements: &[Requirement],
     what: &Path,
 ) -> Result<Vec<RunRow>> {
     let bad = |m: String| Error::io(what, m);
@@ -97,7 +139,7 @@ pub(super) fn parse_runs_from<R: std::io::Read>(
         .iter()
         .map(String::from)
         .collect();
-    let want = runs_csv_header(params);
+    let want = runs_csv_header(params, requirements);
     if header != want {
         return Err(bad(format!(
             "header `{}` does not match the sweep's `{}`",
@@ -133,7 +175,24 @@ pub(super) fn parse_runs_from<R: std::io::Read>(
         for (k, m) in metrics.iter_mut().enumerate() {
             *m = parse_metric(&rec[3 + np + k], METRICS[k]).map_err(|m| row_err(&m))?;
         }
-        let message = &rec[3 + np + N_METRICS];
+        let status: RunStatus = rec[2 + np].parse().map_err(|_| {
+            row_err(&format!(
+                "field `status`: unknown status `{}`",
+                printable(&rec[2 + np])
+            ))
+        })?;
+        let mut reqs = RequirementsJson::default();
+        for (q, r) in requirements.iter().enumerate() {
+            let c = 3 + np + N_METRICS + 3 * q;
+            let cells = [&rec[c], &rec[c + 1], &rec[c + 2]];
+            let m = parse_csv_cells(
+                cells,
+                !matches!(status, RunStatus::Ok | RunStatus::NotTracking),
+            )
+            .map_err(|m| row_err(&format!("field `{}`: {m}", csv_columns(*r)[0])))?;
+            reqs.set(*r, m);
+        }
+        let message = &rec[3 + np + N_METRICS + 3 * requirements.len()];
         let field = |name: &str, cell: &str| {
             row_err(&format!(
                 "field `{name}`: unknown {name} `{}`",
@@ -153,11 +212,10 @@ pub(super) fn parse_runs_from<R: std::io::Read>(
             sample,
             controller: ControllerId::parse(&rec[1]).map_err(|_| field("controller", &rec[1]))?,
             params,
-            status: rec[2 + np]
-                .parse()
-                .map_err(|_| field("status", &rec[2 + np]))?,
+            status,
             metrics,
             message: (!message.is_empty()).then(|| message.to_string()),
+            requirements: reqs,
         });
     }
     Ok(rows)

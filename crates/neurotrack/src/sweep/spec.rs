@@ -6,6 +6,7 @@ use super::params::{check_path, set_path, short_path, Distribution, ParamValue};
 use crate::controllers::ControllerKind;
 use crate::error::{Error, Result};
 use crate::scenario::Scenario;
+use neurotrack_core::Requirement;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -34,6 +35,10 @@ pub struct SweepFile {
     /// or the `preset` of the base's `[robot]` table, whose own fields still win.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot: Option<String>,
+    /// `[requirements]`: replaces the base scenario's requirements (see the scenario's
+    /// `[requirements]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub requirements: Option<toml::Table>,
     /// Grid: parameter path -> list of values (cartesian product).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub grid: Option<BTreeMap<String, Vec<toml::Value>>>,
@@ -87,6 +92,9 @@ pub struct SweepSpec {
     /// The base scenario's resolved TOML table, with the `duration` override applied.
     pub base_table: toml::Table,
     controllers: Vec<ControllerKind>,
+    /// The requirements whose margins the runs report: the base scenario's, and those a
+    /// parameter path sets.
+    requirements: Vec<Requirement>,
     what: String,
 }
 
@@ -178,6 +186,9 @@ impl SweepSpec {
                     base_table.insert("robot".into(), toml::Value::String(name.clone()));
                 }
             }
+        }
+        if let Some(r) = &file.requirements {
+            base_table.insert("requirements".into(), toml::Value::Table(r.clone()));
         }
         let base = Scenario::from_table(base_table.clone(), &what)?;
         // A robot preset's name is resolved now (an unknown one is refused before any sample).
@@ -274,12 +285,23 @@ impl SweepSpec {
         if usize::try_from(runs).is_err() {
             return Err(cfg_err(field, format!("{runs} runs do not fit an index")));
         }
+        let requirements = Requirement::ALL
+            .into_iter()
+            .filter(|r| {
+                let prefix = format!("requirements.{}", r.name());
+                base.requirements.to_core().has(*r)
+                    || params
+                        .iter()
+                        .any(|p| p == &prefix || p.starts_with(&format!("{prefix}.")))
+            })
+            .collect();
         let spec = SweepSpec {
             file,
             params,
             design,
             base_table,
             controllers,
+            requirements,
             what,
         };
         spec.probe(&probes, section)?;
@@ -408,6 +430,7 @@ impl SweepSpec {
             samples_total: self.n_samples(),
             controllers: self.controllers.iter().map(|k| (*k).into()).collect(),
             params: self.params.clone(),
+            requirements: self.requirements.iter().map(|r| r.name().into()).collect(),
             definition: serde_json::to_value(&self.file).expect("serialisable"),
             base_scenario: serde_json::to_value(&self.base_table).expect("serialisable"),
             lanes: None,

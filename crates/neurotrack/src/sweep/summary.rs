@@ -114,6 +114,10 @@ pub struct Summary {
     /// The ok run with the largest `rms_e` (the smallest sample index among ties), whether or not
     /// other runs failed.
     pub worst_ok: Option<WorstCase>,
+    /// Per requirement (by name) over the runs to which it applies (every status): the fraction
+    /// that hold it and the worst margin. Empty without requirements.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub requirements: BTreeMap<String, crate::requirements::RequirementSummary>,
 }
 
 /// The per-controller summaries of `rows` (sorted by sample), in `controllers` order; `params`
@@ -170,6 +174,7 @@ pub fn summarize(controllers: &[ControllerId], params: &[String], rows: &[RunRow
                 metrics,
                 worst: first_failed.or_else(|| worst_ok.clone()),
                 worst_ok,
+                requirements: crate::requirements::summarise(mine.iter().map(|r| &r.requirements)),
             }
         })
         .collect()
@@ -198,7 +203,11 @@ const WORST_RULE: &str =
 impl SweepOutcome {
     /// The bytes of `runs.csv`.
     pub fn runs_csv(&self) -> Result<Vec<u8>> {
-        runs_csv(&self.meta.params, &self.rows)
+        let reqs = super::runs::requirements_named(
+            &self.meta.requirements,
+            std::path::Path::new("sweep.json"),
+        )?;
+        runs_csv(&self.meta.params, &reqs, &self.rows)
     }
 
     fn samples_run(&self) -> usize {
@@ -270,6 +279,29 @@ impl SweepOutcome {
                     .unwrap_or_else(|| "-".into()),
                 st.join(", ")
             );
+        }
+        if self.summaries.iter().any(|c| !c.requirements.is_empty()) {
+            let _ = writeln!(
+                s,
+                "\n## Requirements\n\nOver every run to which a requirement applies; the margin is the signed distance to violation (negative: violated).\n"
+            );
+            let _ = writeln!(
+                s,
+                "| controller | requirement | runs | satisfied | worst margin |"
+            );
+            let _ = writeln!(s, "|---|---|---:|---:|---:|");
+            for c in &self.summaries {
+                for (name, r) in &c.requirements {
+                    let _ = writeln!(
+                        s,
+                        "| {} | {name} | {} | {:.1}% | {} |",
+                        c.controller,
+                        r.runs,
+                        100.0 * r.fraction_satisfied,
+                        r.worst_margin.map(num).unwrap_or_else(|| "-".into())
+                    );
+                }
+            }
         }
         for metric in METRICS {
             let _ = writeln!(s, "\n## {metric}\n");
@@ -398,6 +430,7 @@ mod tests {
                 m
             },
             message: None,
+            requirements: Default::default(),
         };
         let c: Vec<ControllerId> = vec![ControllerKind::C30.into()];
         let p = vec!["initial_pose.x".to_string()];
@@ -410,6 +443,7 @@ mod tests {
                     samples_total: 4,
                     controllers: c.clone(),
                     params: p.clone(),
+                    requirements: Vec::new(),
                     definition: serde_json::Value::Null,
                     base_scenario: serde_json::Value::Null,
                     lanes: None,
