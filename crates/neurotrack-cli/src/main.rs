@@ -2,7 +2,8 @@
 //!
 //! A thin layer over the `neurotrack` library: it parses arguments, calls the library, draws
 //! progress bars and maps errors to exit codes (2: bad configuration, 3: infeasible or failed
-//! design, 4: a run that did not finish ok, 130: cancelled, 1: anything else).
+//! design, 4: a run that did not finish ok, 5: `falsify` found a run that breaks a requirement,
+//! 130: cancelled, 1: anything else).
 
 mod progress;
 
@@ -170,6 +171,21 @@ enum Command {
         duration: Option<f64>,
         /// Output folder.
         #[arg(long, default_value = "robot-check-out")]
+        out: PathBuf,
+        /// Overwrite a folder that holds files not written by neurotrack.
+        #[arg(long)]
+        force: bool,
+    },
+    /// What breaks my controller? Search a box of scenario parameters (disturbances, initial
+    /// pose, any scalar path) for the run with the smallest requirement margin: search.csv,
+    /// falsify.json, worst.toml, worst_CONTROLLER.toml, report.html, falsify_*.svg/png. Exit
+    /// code 5 when a run broke a requirement, 0 when none did within the budget.
+    Falsify {
+        /// The falsify TOML file (a sweep file's keys with a [falsify] table).
+        #[arg(long)]
+        config: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "falsify-out")]
         out: PathBuf,
         /// Overwrite a folder that holds files not written by neurotrack.
         #[arg(long)]
@@ -471,6 +487,40 @@ fn execute(cmd: Command) -> neurotrack::Result<ExitCode> {
                 started.elapsed().as_secs_f64()
             );
             Ok(ExitCode::SUCCESS)
+        }
+        Command::Falsify { config, out, force } => {
+            let spec = neurotrack::falsify::FalsifySpec::from_file(&config)?;
+            let opts = neurotrack::falsify::FalsifyOptions {
+                force,
+                cancel: Some(progress::cancel_token()),
+            };
+            let started = std::time::Instant::now();
+            let f = neurotrack::falsify::falsify(&spec, &out, &opts)?;
+            for s in &f.controllers {
+                let w = s.worst.as_ref();
+                println!(
+                    "{}: {} runs, smallest margin {} ({}){}",
+                    s.controller,
+                    s.evaluations,
+                    w.and_then(|w| w.min_margin)
+                        .map_or("none".into(), |m| format!("{m:.4e}")),
+                    w.map_or("-", |w| w.status.as_str()),
+                    match s.first_violation {
+                        Some(k) => format!("; a requirement broken first at run {}", k + 1),
+                        None => "; no requirement broken".into(),
+                    }
+                );
+            }
+            println!(
+                "wrote {}/search.csv, falsify.json, worst.toml, report.html in {:.1} s",
+                out.display(),
+                started.elapsed().as_secs_f64()
+            );
+            Ok(if f.violated {
+                ExitCode::from(5)
+            } else {
+                ExitCode::SUCCESS
+            })
         }
         Command::Design { source, json } => {
             let scn = source.load()?;

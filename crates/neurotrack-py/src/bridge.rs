@@ -662,6 +662,62 @@ pub fn robot_check(
     })
 }
 
+/// `neurotrack falsify`: the falsify file at `path`, or its content as JSON text (`json`,
+/// paths relative to `base_dir`), searched and written into `out`; falsify.json's text.
+pub fn falsify(
+    spec: FalsifySource,
+    out: &Path,
+    force: bool,
+    progress: &dyn Progress,
+) -> Result<String, Error> {
+    use neurotrack::falsify::{FalsifyFile, FalsifyOptions, FalsifySpec};
+    let spec = match spec {
+        FalsifySource::File(p) => FalsifySpec::from_file(&p)?,
+        FalsifySource::Json { text, base_dir } => {
+            if text.len() > neurotrack::limits::MAX_CONFIG_BYTES as usize {
+                return Err(Error::config(
+                    "spec",
+                    format!(
+                        "a falsify spec of {} bytes is larger than the {} accepted",
+                        text.len(),
+                        neurotrack::limits::MAX_CONFIG_BYTES
+                    ),
+                ));
+            }
+            let file: FalsifyFile = serde_json::from_str(&text).map_err(|e| Error::Json {
+                what: "the falsify spec".into(),
+                source: e,
+            })?;
+            FalsifySpec::from_falsify_file(file, &base_dir)?
+        }
+    };
+    let token = neurotrack::output::CancelToken::new();
+    let opts = FalsifyOptions {
+        force,
+        cancel: Some(token.clone()),
+    };
+    let f = cancellable(&token, progress, || {
+        neurotrack::falsify::falsify(&spec, out, &opts)
+    })?;
+    serde_json::to_string(&f).map_err(|e| Error::Json {
+        what: "falsify".into(),
+        source: e,
+    })
+}
+
+/// Where a falsify spec comes from.
+pub enum FalsifySource {
+    /// A falsify TOML file.
+    File(std::path::PathBuf),
+    /// The file's content as JSON (a Python dict), with the folder its paths are relative to.
+    Json {
+        /// The JSON text.
+        text: String,
+        /// The folder of relative `scenario` paths.
+        base_dir: std::path::PathBuf,
+    },
+}
+
 /// `work` on a worker thread, `token` cancelled as soon as `progress` asks (checked every
 /// 10 ms); a panic of the worker is resumed on this thread.
 fn cancellable<T: Send>(

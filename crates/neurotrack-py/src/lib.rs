@@ -1026,6 +1026,35 @@ fn robot_check(
     })
 }
 
+/// `neurotrack falsify`: falsify.json's text. `path` (a falsify TOML file) or `json` (its
+/// content as JSON, with `base_dir` for relative paths).
+#[pyfunction]
+#[pyo3(signature = (out_dir, path=None, json=None, base_dir=None, force=false))]
+fn falsify(
+    py: Python<'_>,
+    out_dir: PathBuf,
+    path: Option<PathBuf>,
+    json: Option<String>,
+    base_dir: Option<PathBuf>,
+    force: bool,
+) -> PyResult<String> {
+    let source = match (path, json) {
+        (Some(p), None) => bridge::FalsifySource::File(p),
+        (None, Some(text)) => bridge::FalsifySource::Json {
+            text,
+            base_dir: base_dir.unwrap_or_else(|| PathBuf::from(".")),
+        },
+        _ => {
+            return Err(PyValueError::new_err(
+                "give exactly one of a falsify file's path or its content",
+            ))
+        }
+    };
+    detach_cancellable(py, move |progress| {
+        bridge::falsify(source, &out_dir, force, progress)
+    })
+}
+
 /// A controller built from a scenario, stepped by a robot program (e.g. an rclpy node).
 ///
 /// `ControlLoop(scenario, controller=None, dt=None, max_dt=None, max_substep=None,
@@ -1214,5 +1243,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(paper, m)?)?;
     m.add_function(wrap_pyfunction!(robot_check, m)?)?;
+    m.add_function(wrap_pyfunction!(falsify, m)?)?;
     Ok(())
 }

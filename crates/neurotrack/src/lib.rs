@@ -88,6 +88,7 @@ mod compare;
 pub mod controllers;
 pub mod design;
 mod error;
+pub mod falsify;
 mod figures;
 pub mod limits;
 pub mod output;

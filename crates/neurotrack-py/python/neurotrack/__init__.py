@@ -61,6 +61,7 @@ __all__ = [
     "SweepSpec",
     "controllers",
     "design",
+    "falsify",
     "paper",
     "presets",
     "robot_check",
@@ -130,6 +131,13 @@ class RunResult:
     def controller(self) -> str:
         """The controller's name."""
         return self.metrics["controller"]
+
+    @property
+    def requirements(self) -> Dict[str, Dict[str, Any]]:
+        """The margins of the scenario's ``[requirements]``: per requirement that applies,
+        ``{"margin", "satisfied", "t_worst", "stopped"}`` (empty without requirements)."""
+        req: Dict[str, Dict[str, Any]] = self.metrics.get("requirements", {})
+        return req
 
     @property
     def preset(self) -> str:
@@ -371,6 +379,38 @@ def robot_check(
     ``periods_s`` and ``verdicts`` (one dict per cell). The GIL is released; Ctrl-C stops it.
     """
     text = _native.robot_check(scenario, os.fspath(out_dir), controllers, force)
+    result: Dict[str, Any] = _json.loads(text)
+    return result
+
+
+def falsify(
+    spec: Union[str, "os.PathLike[str]", Dict[str, Any]],
+    out_dir: Union[str, "os.PathLike[str]"],
+    force: bool = False,
+    base_dir: Union[str, "os.PathLike[str]", None] = None,
+) -> Dict[str, Any]:
+    """What breaks my controller? ``neurotrack falsify`` on ``spec``: a falsify TOML file's path,
+    or its content as a dict (``{"name": ..., "base": "paper", "controllers": [...],
+    "requirements": {...}, "falsify": {"budget": 48, "seed": 0, "params": {path: [lo, hi]}}}``,
+    relative ``scenario`` paths resolved against ``base_dir``).
+
+    Searches the box for the run of each controller with the smallest requirement margin
+    (argmin's particle swarm, each generation in lanes), writes search.csv, falsify.json,
+    worst.toml, worst_CONTROLLER.toml, report.html and falsify_*.svg/.png into ``out_dir``
+    under the CLI's output-folder rules (``force=True`` as ``--force``), and returns falsify.json
+    as a dict: per controller ``violated``, ``first_violation``, ``worst`` (``x``,
+    ``min_margin``, ``requirements``, ``status``) and ``progress``. Bad specs raise
+    :class:`ConfigError` before any run. The GIL is released; Ctrl-C stops it.
+    """
+    if isinstance(spec, dict):
+        text = _native.falsify(
+            os.fspath(out_dir),
+            json=_json.dumps(spec),
+            base_dir=os.fspath(base_dir) if base_dir is not None else ".",
+            force=force,
+        )
+    else:
+        text = _native.falsify(os.fspath(out_dir), path=os.fspath(spec), force=force)
     result: Dict[str, Any] = _json.loads(text)
     return result
 

@@ -115,6 +115,9 @@ class RunResult:
     @property
     def preset(self) -> str: ...
     @property
+    def requirements(self) -> Dict[str, Dict[str, Any]]:
+        """The margins of the scenario's ``[requirements]``, per requirement that applies."""
+    @property
     def message(self) -> Optional[str]: ...
     @property
     def warnings(self) -> List[str]: ...
@@ -207,6 +210,16 @@ def robot_check(
     periods of dt, 10, 20 and 50 ms, with and without one period of delay, on the reference as
     it is and time-scaled to fit; writes verdicts.json/.md, the figure and report.html, returns
     verdicts.json as a dict."""
+
+def falsify(
+    spec: Union[str, "os.PathLike[str]", Dict[str, Any]],
+    out_dir: _Path,
+    force: bool = False,
+    base_dir: Union[str, "os.PathLike[str]", None] = None,
+) -> Dict[str, Any]:
+    """``neurotrack falsify``: search a box for each controller's smallest requirement margin;
+    writes search.csv, falsify.json, worst.toml and report.html, returns falsify.json as a
+    dict."""
 
 class ControlLoop:
     """A controller built from a scenario, stepped by a robot program.

@@ -98,6 +98,9 @@ pub const OUTPUT_FILES: &[&str] = &[
     "report.html",
     "verdicts.json",
     "verdicts.md",
+    "search.csv",
+    "falsify.json",
+    "worst.toml",
 ];
 
 /// Whether `name` is a file name neurotrack writes: one of [`OUTPUT_FILES`], or a figure
@@ -107,9 +110,11 @@ pub fn is_output_name(name: &str) -> bool {
     OUTPUT_FILES.contains(&name)
         || ((name.starts_with("fig")
             || name.starts_with("compare_")
-            || name.starts_with("robot_check_"))
+            || name.starts_with("robot_check_")
+            || name.starts_with("falsify_"))
             && (name.ends_with(".svg") || name.ends_with(".png"))
             && !name.contains(['/', '\\']))
+        || (name.starts_with("worst_") && name.ends_with(".toml") && !name.contains(['/', '\\']))
 }
 
 /// Whether `name` is a temporary of neurotrack's: [`TMP_PREFIX`]`*`, or the names older versions
@@ -153,6 +158,8 @@ pub enum Command {
     Merge,
     /// `neurotrack robot-check`.
     RobotCheck,
+    /// `neurotrack falsify`.
+    Falsify,
 }
 
 impl Command {
@@ -165,6 +172,7 @@ impl Command {
             Command::Sweep => "sweep",
             Command::Merge => "merge",
             Command::RobotCheck => "robot-check",
+            Command::Falsify => "falsify",
         }
     }
 }
@@ -177,7 +185,11 @@ pub(crate) fn writers_of(name: &str) -> &'static [Command] {
         "timeseries.csv" => &[Run],
         "metrics.json" => &[Run, Paper, Compare],
         "metrics.md" => &[Paper, Compare],
-        "report.html" => &[Paper, RobotCheck],
+        "report.html" => &[Paper, RobotCheck, Falsify],
+        "search.csv" | "falsify.json" | "worst.toml" => &[Falsify],
+        n if is_output_name(n) && (n.starts_with("falsify_") || n.starts_with("worst_")) => {
+            &[Falsify]
+        }
         "verdicts.json" | "verdicts.md" => &[RobotCheck],
         "runs.csv" | "summary.json" | "summary.md" | "sweep.json" => &[Sweep, Merge],
         n if is_output_name(n) && n.starts_with("compare_") => &[Compare],

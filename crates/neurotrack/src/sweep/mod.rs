@@ -94,6 +94,7 @@ pub use params::{
     check_path, set_path, Distribution, ParamValue, DISTRIBUTIONS, MAX_PATH_BYTES,
     MAX_PATH_COMPONENTS, NORMAL_Z_MAX,
 };
+pub(crate) use run::{check_point, evaluate_points};
 pub use run::{run_sweep, sweep_threads, SweepOptions, SweepOutcome, SweepUser, UserFactory};
 pub use runs::{parse_runs_csv, runs_csv, runs_csv_header, RunRow, METRICS};
 pub use shard::{parse_shard, shard_from_env};

@@ -114,11 +114,11 @@ impl Progress for CancelOnly<'_> {
 /// What a sweep keeps of a run: its status, metrics (in [`super::METRICS`] order), message and
 /// requirements' margins.
 #[derive(Clone, Debug, PartialEq)]
-pub(super) struct Outcome {
-    pub(super) status: RunStatus,
-    pub(super) metrics: [Option<f64>; N_METRICS],
-    pub(super) message: Option<String>,
-    pub(super) requirements: RequirementsJson,
+pub(crate) struct Outcome {
+    pub(crate) status: RunStatus,
+    pub(crate) metrics: [Option<f64>; N_METRICS],
+    pub(crate) message: Option<String>,
+    pub(crate) requirements: RequirementsJson,
 }
 
 impl Outcome {
@@ -340,6 +340,49 @@ fn chunk_outcomes(
         .into_iter()
         .map(|o| o.expect("every sample has an outcome"))
         .collect())
+}
+
+/// Whether the scenario at `values` passes the checks of a sweep's sample (Assumption 1 and
+/// every other rule outside the controllers' sections): the error if not.
+pub(crate) fn check_point(
+    spec: &SweepSpec,
+    values: &[ParamValue],
+    cache: &ScanCache,
+) -> Result<()> {
+    let s = spec.scenario_with(values)?;
+    check_per_controller(&s, cache).map(|_| ())
+}
+
+/// The outcomes of controller `c` on the scenarios of `points` (parameter values in
+/// `spec.params` order), as a sweep's runs: the points in batches of lanes on the widest kernel,
+/// the batches in parallel on the current rayon pool (the falsifier's evaluations).
+pub(crate) fn evaluate_points(
+    spec: &SweepSpec,
+    c: ControllerKind,
+    points: &[Vec<ParamValue>],
+    cache: &ScanCache,
+    progress: &dyn Progress,
+) -> Result<Vec<Outcome>> {
+    use rayon::prelude::*;
+    let kernel = LaneKernel::detect();
+    let lanes = LaneWidth::default();
+    let done: Vec<Vec<Outcome>> = points
+        .par_chunks(lanes.batch(kernel))
+        .map(|chunk| {
+            let built: Vec<Built> = chunk
+                .iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    let b = spec
+                        .scenario_with(p)
+                        .and_then(|s| check_per_controller(&s, cache).map(|c| (s, c)));
+                    (i, p.clone(), b)
+                })
+                .collect();
+            chunk_outcomes(&built, c, lanes, kernel, progress)
+        })
+        .collect::<Result<_>>()?;
+    Ok(done.into_iter().flatten().collect())
 }
 
 /// The worker threads [`run_sweep`] starts for shard `shard` of `spec` when `jobs` are asked

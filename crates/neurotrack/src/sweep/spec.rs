@@ -371,6 +371,11 @@ impl SweepSpec {
         &self.controllers
     }
 
+    /// The requirements whose margins the runs report (the columns of runs.csv).
+    pub fn requirements(&self) -> &[Requirement] {
+        &self.requirements
+    }
+
     /// `grid` or `monte_carlo`.
     pub fn kind(&self) -> &'static str {
         match self.design {

@@ -1,0 +1,198 @@
+//! The falsifier's outputs: `search.csv`, `falsify.json`, the worst scenarios, the figures and
+//! `report.html`.
+
+use super::{Falsification, FalsifySpec};
+use crate::error::{Error, Result};
+use crate::figures::{controller_style, fig5_xy, fig6_error_norm, Drawn};
+use crate::output::OutputSet;
+use crate::report::{
+    html_escape, render_figure, write_figure, RenderedFigure, FIGURE_CHECK_SCRIPT, REPORT_STYLE,
+};
+use crate::runner::{run, RunOptions};
+use neurotrack_plot::{Figure, Panel, Series};
+
+/// Write every output of `f` into `set`.
+pub(super) fn write(set: &mut OutputSet<'_>, spec: &FalsifySpec, f: &Falsification) -> Result<()> {
+    set.write("search.csv", &search_csv(spec, f)?)?;
+    set.write("falsify.json", &super::falsify_json(f))?;
+    let mut worst_runs = Vec::new();
+    for s in &f.controllers {
+        if let Some(scn) = f.worst_scenario(spec, s.controller)? {
+            set.write(
+                &format!("worst_{}.toml", s.controller),
+                scn.to_toml().as_bytes(),
+            )?;
+            if Some(s.controller) == f.worst_controller() {
+                set.write("worst.toml", scn.to_toml().as_bytes())?;
+            }
+            let r = run(&scn, s.controller, RunOptions::default())?;
+            worst_runs.push(r);
+        }
+    }
+    let progress = render_figure("falsify_progress", &progress_figure(f))?;
+    write_figure(set, &progress)?;
+    let mut figs = vec![progress];
+    if !worst_runs.is_empty() {
+        let drawn: Vec<Drawn> = worst_runs
+            .iter()
+            .map(|r| Drawn::of(format!("{} (worst)", r.controller), r))
+            .collect();
+        let xy = render_figure("falsify_worst_xy", &fig5_xy(&drawn, "the worst runs"))?;
+        let e = render_figure(
+            "falsify_worst_error",
+            &fig6_error_norm(&drawn, "the worst runs: |e|"),
+        )?;
+        write_figure(set, &xy)?;
+        write_figure(set, &e)?;
+        figs.push(xy);
+        figs.push(e);
+    }
+    set.write("report.html", report_html(spec, f, &figs).as_bytes())?;
+    Ok(())
+}
+
+/// `search.csv`: one row per run: controller, index, generation, the parameters, status, the
+/// smallest margin, violated, and each requirement's margin.
+fn search_csv(spec: &FalsifySpec, f: &Falsification) -> Result<Vec<u8>> {
+    let e = |e: csv::Error| Error::csv("search.csv", e);
+    let reqs = spec.sweep.requirements();
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header = vec![
+        "controller".to_string(),
+        "index".into(),
+        "generation".into(),
+    ];
+    header.extend(spec.bounds.iter().map(|(p, _)| p.clone()));
+    header.extend(["status".into(), "min_margin".into(), "violated".into()]);
+    header.extend(reqs.iter().map(|r| format!("{}_margin", r.name())));
+    header.push("message".into());
+    w.write_record(&header).map_err(e)?;
+    let num = |x: Option<f64>| x.map(|x| format!("{x:?}")).unwrap_or_default();
+    for s in &f.controllers {
+        for r in &s.runs {
+            let mut rec = vec![
+                s.controller.to_string(),
+                r.index.to_string(),
+                r.generation.to_string(),
+            ];
+            rec.extend(r.x.iter().map(|x| format!("{x:?}")));
+            rec.extend([
+                r.status.as_str().to_string(),
+                num(r.min_margin),
+                r.violated.to_string(),
+            ]);
+            rec.extend(
+                reqs.iter()
+                    .map(|q| num(r.requirements.get(*q).and_then(|m| m.margin))),
+            );
+            rec.push(r.message.clone().unwrap_or_default());
+            w.write_record(&rec).map_err(e)?;
+        }
+    }
+    w.into_inner()
+        .map_err(|err| Error::io("search.csv", err.into_error()))
+}
+
+/// The smallest margin so far against the runs made, one line per controller.
+fn progress_figure(f: &Falsification) -> Figure {
+    let mut panel =
+        Panel::new("smallest margin so far").labels("runs", "smallest requirement margin");
+    for s in &f.controllers {
+        let style = controller_style(s.controller);
+        let mut best = f64::INFINITY;
+        let (mut xs, mut ys) = (Vec::new(), Vec::new());
+        for r in &s.runs {
+            best = best.min(r.objective());
+            xs.push((r.index + 1) as f64);
+            ys.push(if best.is_finite() { best } else { f64::NAN });
+        }
+        panel = panel.series(
+            Series::new(s.controller.to_string(), xs, ys)
+                .color(style.color)
+                .style(style.line),
+        );
+    }
+    Figure::new(
+        format!("falsify `{}`: the search's progress", f.name),
+        1000,
+        500,
+    )
+    .panel(panel)
+}
+
+fn report_html(spec: &FalsifySpec, f: &Falsification, figs: &[RenderedFigure]) -> String {
+    let mut h = format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>neurotrack: falsify</title>\n<style>{REPORT_STYLE}</style></head><body>\n<h1>What breaks it? Falsify <code>{}</code></h1>\n<p>Generated by neurotrack {}. {} runs per controller ({} generations of {} particles, seed {}): {}. The objective: {}.</p>\n",
+        html_escape(&f.name),
+        env!("CARGO_PKG_VERSION"),
+        f.budget,
+        spec.iterations + 1,
+        f.population,
+        f.seed,
+        html_escape(f.optimiser),
+        html_escape(f.objective),
+    );
+    h += "<h2>The box</h2>\n<table><tr><th>parameter</th><th>low</th><th>high</th></tr>\n";
+    for (p, [lo, hi]) in &f.params {
+        h += &format!(
+            "<tr><td><code>{}</code></td><td>{lo}</td><td>{hi}</td></tr>\n",
+            html_escape(p)
+        );
+    }
+    h += "</table>\n<h2>The worst runs</h2>\n<table><tr><th>controller</th><th>violated</th><th>first violation (run)</th><th>smallest margin</th><th>at</th><th>status</th></tr>\n";
+    for s in &f.controllers {
+        let w = s.worst.as_ref();
+        let at = w.map_or(String::new(), |w| {
+            f.params
+                .iter()
+                .zip(&w.x)
+                .map(|((p, _), x)| format!("{} = {x:.6}", html_escape(p)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        });
+        h += &format!(
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{at}</td><td>{}</td></tr>\n",
+            s.controller,
+            if s.violated { "yes" } else { "no" },
+            s.first_violation
+                .map_or("-".into(), |k| (k + 1).to_string()),
+            w.and_then(|w| w.min_margin)
+                .map_or("-".into(), |m| format!("{m:.4e}")),
+            w.map_or("-", |w| w.status.as_str()),
+        );
+    }
+    h += "</table>\n<p>Each requirement's margin at the worst run (negative: violated):</p>\n<table><tr><th>controller</th>";
+    let reqs = spec.sweep.requirements();
+    for r in reqs {
+        h += &format!("<th>{} [{}]</th>", r.name(), r.unit());
+    }
+    h += "</tr>\n";
+    for s in &f.controllers {
+        h += &format!("<tr><td>{}</td>", s.controller);
+        for r in reqs {
+            let m = s
+                .worst
+                .as_ref()
+                .and_then(|w| w.requirements.get(*r))
+                .and_then(|m| m.margin);
+            h += &format!("<td>{}</td>", m.map_or("-".into(), |m| format!("{m:.4e}")));
+        }
+        h += "</tr>\n";
+    }
+    h += "</table>\n<p><code>neurotrack run --config worst.toml</code> reproduces the smallest margin of all; <code>worst_CONTROLLER.toml</code> each controller's.</p>\n<h2 id=\"figures\">Figures</h2>\n";
+    let captions = [
+        "The smallest margin found so far against the runs made.",
+        "The worst runs' paths against the reference.",
+        "The worst runs' error norm |e|.",
+    ];
+    for (fig, cap) in figs.iter().zip(captions) {
+        h += &format!(
+            "<figure id=\"{}\">{}<figcaption>{cap}</figcaption></figure>\n",
+            fig.stem,
+            neurotrack_plot::svg_for_inline(&fig.svg)
+        );
+    }
+    h += FIGURE_CHECK_SCRIPT;
+    h += "</body></html>\n";
+    h
+}
