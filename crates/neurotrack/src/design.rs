@@ -1,9 +1,9 @@
 //! `neurotrack design`: the LMI design of a scenario, P from inequality (15) and K from Theorem 2,
 //! certified by `neurotrack-design`, and the check of the paper's printed P and K.
 
-use crate::controllers::dnn_ism::ScalarOrMatrix;
 use crate::controllers::ControllerKind;
 use crate::error::{Error, Result};
+use crate::scenario::rules::ScalarOrMatrix;
 use crate::scenario::{Checked, DesignModel, Scenario};
 use nalgebra::{Matrix2x3, Matrix3};
 use neurotrack_design::linalg::rows;

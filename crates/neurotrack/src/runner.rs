@@ -1,6 +1,7 @@
 //! One simulation run of a scenario with a named controller: the loop, the recorded series, the
 //! metrics and the per-controller reports (barrier, identification, sigmoid poles).
 
+pub use crate::controllers::reporting::{Reporting, SigmoidReport};
 use crate::controllers::{ControllerId, ControllerKind, UserController, UserLaw, WithController};
 use crate::error::{Error, Result};
 use crate::progress::Progress;
@@ -128,15 +129,6 @@ pub struct IdentificationReport {
     pub rms_delta: f64,
     /// RMS of `|e|` over the window.
     pub rms_e: f64,
-}
-
-/// The sigmoid report (metrics.json key `sigmoid`).
-#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
-pub struct SigmoidReport {
-    /// Smallest `|a + b exp(-c^T e)|` sampled.
-    pub min_abs_denominator: f64,
-    /// How many times an entry's denominator changed sign.
-    pub sign_changes: u64,
 }
 
 /// The result of one run (everything in metrics.json, plus the optional series).
@@ -305,30 +297,6 @@ impl std::fmt::Debug for RunOptions<'_> {
         f.debug_struct("RunOptions")
             .field("keep_series", &self.keep_series)
             .finish_non_exhaustive()
-    }
-}
-
-/// What a controller can add to the report beyond the common metrics.
-pub trait Reporting {
-    /// The sigmoid pole monitor, for DNN controllers.
-    fn sigmoid_report(&self) -> Option<SigmoidReport> {
-        None
-    }
-    /// The switching gain, for ISM controllers.
-    fn rho(&self) -> Option<f64> {
-        None
-    }
-    /// The barrier bound `Delta^+`, for DNN controllers.
-    fn barrier_bound(&self) -> Option<f64> {
-        None
-    }
-    /// The QP solves, for `mpc`.
-    fn mpc_report(&self) -> Option<crate::controllers::MpcReport> {
-        None
-    }
-    /// A user controller's own report.
-    fn user_report(&self) -> Option<serde_json::Value> {
-        None
     }
 }
 

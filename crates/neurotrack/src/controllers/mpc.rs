@@ -22,7 +22,7 @@
 //! command and is counted (`mpc.failed_solves` in metrics.json). Each solve allocates (Clarabel's
 //! setup): the one law of neurotrack whose sample is not allocation-free.
 
-use crate::runner::Reporting;
+use super::reporting::{MpcReport, Reporting};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use neurotrack_core::controllers::{Context, Controller, Fault};
@@ -119,19 +119,6 @@ impl MpcLimits {
         alpha_max: f64::INFINITY,
         wheels: None,
     };
-}
-
-/// The solves of a run: how many, how many failed, and their times.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
-pub struct MpcReport {
-    /// QPs solved.
-    pub solves: u64,
-    /// Solves that did not end `Solved`/`AlmostSolved` (the last command was held).
-    pub failed_solves: u64,
-    /// Mean wall time of a solve, s (set-up included; not reproducible bit for bit).
-    pub mean_solve_s: f64,
-    /// Longest solve, s.
-    pub max_solve_s: f64,
 }
 
 /// The MPC controller on the reference's path `P`.

@@ -1,7 +1,6 @@
 //! Preparing, locking and classifying an output folder.
 
 use super::manifest::Manifest;
-use super::set::OutputSet;
 use super::{
     is_output_name, is_temporary_name, printable, writers_of, Command, OutputError, LEGACY_MARKER,
     LOCK_NAME, MANIFEST_NAME, TMP_PREFIX,
@@ -120,11 +119,6 @@ impl OutputDir {
     /// The stale temporaries `prepare` removed (names, escaped).
     pub fn stale_removed(&self) -> &[String] {
         &self.stale_removed
-    }
-
-    /// A new, empty set of files to be written into this folder together.
-    pub fn set(&self) -> OutputSet<'_> {
-        OutputSet::new(self)
     }
 }
 

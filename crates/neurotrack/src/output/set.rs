@@ -178,6 +178,13 @@ struct Staged {
     temp: TempPath,
 }
 
+impl OutputDir {
+    /// A new, empty set of files to be written into this folder together.
+    pub fn set(&self) -> OutputSet<'_> {
+        OutputSet::new(self)
+    }
+}
+
 /// Files to appear together in an [`OutputDir`] (see the [module docs](super) for the order of
 /// the commit and the invariant). Dropping an uncommitted set deletes its temporaries and leaves
 /// the folder as it was.

@@ -2,7 +2,7 @@
 //! simulation configuration.
 
 use crate::error::Result;
-use crate::scenario::validate::err;
+use crate::scenario::rules::err;
 use crate::scenario::{ChannelCfg, ReferenceCfg, Scenario};
 use crate::spline::{RefPath, WaypointSpline};
 use nalgebra::{Vector2, Vector3};
@@ -255,7 +255,7 @@ impl Scenario {
 /// most [`crate::limits::MAX_PARAMETER_MAGNITUDE`] (a larger `freq * t` overflows to NaN).
 fn check_sines(cfg: &ChannelCfg, field: &str) -> Result<()> {
     use crate::limits::MAX_PARAMETER_MAGNITUDE as MAX;
-    use crate::scenario::validate::check_magnitude;
+    use crate::scenario::rules::check_magnitude;
     check_magnitude(
         &format!("{field}.sines.freq"),
         cfg.sines.iter().map(|s| s.freq),

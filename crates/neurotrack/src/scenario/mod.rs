@@ -7,22 +7,25 @@
 //! are merged over it (deep merge), so a variation states only what changes.
 
 mod build;
+mod dnn;
 mod field_docs;
-mod presets;
+pub(crate) mod presets;
 mod robots;
+pub(crate) mod rules;
 pub(crate) mod schema;
 pub(crate) mod validate;
 
 pub use crate::controllers::dnn_ism::{
-    initial_weights, CMappingCfg, DnnCfg, DnnIsmCfg, EHat0Cfg, EHat0Named, ReadingCfg,
-    ScalarOrMatrix, SigmoidCfg, SwitchCfg, WeightsCfg,
+    initial_weights, CMappingCfg, DnnCfg, DnnIsmCfg, EHat0Cfg, EHat0Named, ReadingCfg, SigmoidCfg,
+    SwitchCfg, WeightsCfg,
 };
 pub use presets::{preset_text, PRESETS};
 pub use robots::{robot_preset, RobotPreset, ROBOTS};
+pub use rules::{Checked, ScalarOrMatrix};
 pub use schema::*;
-pub use validate::{max_real_eigenvalue, Checked, ScanCache, BOUNDS_HORIZON, MAX_DURATION};
+pub use validate::{max_real_eigenvalue, ScanCache, BOUNDS_HORIZON, MAX_DURATION};
 
-use crate::controllers::ControllerKind;
+use crate::controllers::kind::ControllerKind;
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 

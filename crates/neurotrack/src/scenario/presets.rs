@@ -87,7 +87,7 @@ fn suggestion(name: &str) -> Option<&'static str> {
     let normalised = name.to_lowercase().replace(['_', ' '], "-");
     PRESETS
         .iter()
-        .map(|(n, _)| (crate::controllers::edit_distance(&normalised, n), *n))
+        .map(|(n, _)| (crate::controllers::kind::edit_distance(&normalised, n), *n))
         .filter(|(d, n)| *d <= (n.len() / 3).max(1))
         .min_by_key(|(d, _)| *d)
         .map(|(_, n)| n)

@@ -1,5 +1,6 @@
 //! The schema of a scenario file: every table but the DNN + ISM section.
 
+use super::rules::one;
 use crate::controllers::dnn_ism::DnnIsmCfg;
 use crate::controllers::{param_error, ControllerKind};
 use crate::error::Result;
@@ -61,10 +62,6 @@ pub enum DesignModel {
 
 fn is_one(x: &f64) -> bool {
     *x == 1.0
-}
-
-pub(crate) fn one() -> f64 {
-    1.0
 }
 
 /// Initial pose.

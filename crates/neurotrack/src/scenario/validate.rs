@@ -1,56 +1,13 @@
 //! Validation of a scenario against the paper's assumptions and the simulator's rules.
 
-use crate::error::{Error, Result};
+use super::rules::{err, Checked};
+use crate::error::Result;
 use crate::scenario::{ReferenceCfg, Scenario};
 use crate::spline::RefPath;
 use nalgebra::Matrix3;
 use neurotrack_core::reference::scan_velocities;
 use std::collections::HashMap;
 use std::sync::Mutex;
-
-pub(crate) fn err(field: &str, rule: impl Into<String>) -> Error {
-    Error::config(field, rule)
-}
-
-pub(crate) fn matrix3(rows: &[[f64; 3]; 3]) -> Matrix3<f64> {
-    Matrix3::from_fn(|i, j| rows[i][j])
-}
-
-pub(crate) fn scalar_or_matrix<const N: usize>(
-    field: &str,
-    v: &crate::controllers::dnn_ism::ScalarOrMatrix,
-) -> Result<nalgebra::SMatrix<f64, N, N>> {
-    match v {
-        crate::controllers::dnn_ism::ScalarOrMatrix::Scalar(c) => {
-            Ok(nalgebra::SMatrix::<f64, N, N>::identity() * *c)
-        }
-        crate::controllers::dnn_ism::ScalarOrMatrix::Rows(rows) => {
-            if rows.len() != N || rows.iter().any(|r| r.len() != N) {
-                return Err(err(field, format!("must be a scalar or a {N}x{N} matrix")));
-            }
-            Ok(nalgebra::SMatrix::<f64, N, N>::from_fn(|i, j| rows[i][j]))
-        }
-    }
-}
-
-pub(crate) fn require_spd<const N: usize>(
-    field: &str,
-    m: &nalgebra::SMatrix<f64, N, N>,
-) -> Result<()> {
-    if (m - m.transpose()).abs().max() > 1e-12 * m.abs().max().max(1.0) {
-        return Err(err(field, "must be symmetric"));
-    }
-    let min = nalgebra::DMatrix::from_fn(N, N, |i, j| m[(i, j)])
-        .symmetric_eigenvalues()
-        .min();
-    if !(min > 0.0) {
-        return Err(err(
-            field,
-            format!("must be positive definite (smallest eigenvalue {min:.4e})"),
-        ));
-    }
-    Ok(())
-}
 
 /// Largest real part of the eigenvalues of a 3x3 matrix.
 pub fn max_real_eigenvalue(a: &Matrix3<f64>) -> f64 {
@@ -66,26 +23,6 @@ pub const MAX_DURATION: f64 = 1e6;
 /// The shortest horizon over which the reference's `v_max` and `omega_max` are scanned for the
 /// derived `rho` and the LMI design, s.
 pub const BOUNDS_HORIZON: f64 = 120.0;
-
-/// Everything derived from a validated scenario that a run needs. Only [`Scenario::check`]
-/// builds it.
-#[derive(Clone, Debug)]
-pub struct Checked {
-    d_bounds: [(f64, f64); 2],
-    ref_bounds: (f64, f64, f64),
-}
-
-impl Checked {
-    /// `(lo, hi)` bounds of `d1` and `d2`.
-    pub fn d_bounds(&self) -> [(f64, f64); 2] {
-        self.d_bounds
-    }
-
-    /// `(v_min, v_max, omega_max)` of the reference over the horizon.
-    pub fn ref_bounds(&self) -> (f64, f64, f64) {
-        self.ref_bounds
-    }
-}
 
 type ScanKey = (String, u64, u64);
 type Scan = (f64, f64, f64, f64);
@@ -389,22 +326,4 @@ impl Scenario {
             _ => f64::NAN,
         }
     }
-}
-
-/// `Err` naming `field` unless every value is finite with magnitude `<= max` (the overflow
-/// bounds of [`crate::limits`]: a value above them would write inf or NaN into the outputs).
-pub(crate) fn check_magnitude(
-    field: &str,
-    values: impl IntoIterator<Item = f64>,
-    max: f64,
-) -> Result<()> {
-    for v in values {
-        if !(v.abs() <= max) {
-            return Err(err(
-                field,
-                format!("every value must be finite with magnitude <= {max:e} (got {v:e}); larger values overflow the simulation"),
-            ));
-        }
-    }
-    Ok(())
 }

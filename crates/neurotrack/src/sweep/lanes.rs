@@ -3,7 +3,7 @@
 //! lane the scalar run bit for bit.
 
 use super::kernel::LaneKernel;
-use super::run::Outcome;
+use super::outcome::Outcome;
 use crate::controllers::ControllerKind;
 use crate::error::{Error, Result};
 use crate::progress::Progress;

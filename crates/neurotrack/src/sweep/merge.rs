@@ -1,84 +1,16 @@
-//! `sweep.json`, writing a sweep's outputs, and merging shards back into one sweep.
+//! Writing a sweep's outputs, and merging shards back into one sweep.
 
 use super::cfg_err;
-use super::kernel::{LaneKernel, LaneMath};
-use super::run::SweepOutcome;
-use super::runs::{parse_runs_from, RunRow};
-use super::summary::summarize;
-use crate::controllers::ControllerId;
+use super::meta::{SweepJson, SWEEP_JSON_FORMAT};
+use super::runs::parse_runs_from;
+use super::summary::{outcome_from_rows, SweepOutcome};
 use crate::error::{Error, Result};
 use crate::limits;
 use crate::output::{json_bytes, verify, CancelToken, Command, OutputDir, OutputError};
-use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The largest shard count `merge` accepts from a sweep.json.
 const MAX_SHARDS: usize = 100_000;
-
-/// Version of the `sweep.json` format.
-pub const SWEEP_JSON_FORMAT: u32 = 1;
-
-/// What identifies a sweep in `sweep.json`: shards of one sweep have equal metadata.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct SweepMeta {
-    /// [`SWEEP_JSON_FORMAT`].
-    pub format: u32,
-    /// Sweep name.
-    pub name: String,
-    /// `grid` or `monte_carlo`.
-    pub kind: String,
-    /// Number of samples of the whole sweep.
-    pub samples_total: usize,
-    /// Controllers, in output order.
-    pub controllers: Vec<ControllerId>,
-    /// Parameter paths, sorted.
-    pub params: Vec<String>,
-    /// The requirements whose margins runs.csv holds (names, in the order of the columns).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub requirements: Vec<String>,
-    /// The sweep file as parsed (JSON).
-    pub definition: serde_json::Value,
-    /// The resolved base scenario table, with the duration override (JSON).
-    pub base_scenario: serde_json::Value,
-    /// The lanes' math and kernel if the rows were not bit for bit the scalar runs. No sweep
-    /// writes it (every kernel gives the scalar runs' bits); a `sweep.json` that has it is read,
-    /// and merges only with shards whose record is equal.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub lanes: Option<LaneRecord>,
-}
-
-/// What computed a sweep's lanes when they are not bit for bit the scalar runs.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
-pub struct LaneRecord {
-    /// The math.
-    pub math: LaneMath,
-    /// The kernel that ran it.
-    pub kernel: LaneKernel,
-}
-
-/// Shard information in `sweep.json`.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
-pub struct ShardInfo {
-    /// This shard's index `i` (runs the samples with `index % count == i`).
-    pub index: usize,
-    /// Number of shards `N`.
-    pub count: usize,
-}
-
-/// The content of `sweep.json`.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct SweepJson {
-    /// The sweep.
-    #[serde(flatten)]
-    pub meta: SweepMeta,
-    /// The shard these outputs hold (`0/1` for an unsharded or merged sweep).
-    pub shard: ShardInfo,
-    /// Number of rows in `runs.csv`.
-    pub runs: usize,
-    /// For merged outputs: how many shards were merged.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub merged_from_shards: Option<usize>,
-}
 
 /// Write `runs.csv`, `summary.json`, `summary.md` and `sweep.json` into `dir` as one set (the
 /// folder is prepared for `sweep`: locked, foreign files refused). A command prepares the folder
@@ -105,34 +37,6 @@ pub fn write_outputs_into(
     set.write("sweep.json", &json_bytes(&outcome.sweep_json()))?;
     set.commit()?;
     Ok(())
-}
-
-/// Sort rows by (sample, controller order).
-fn sort_rows(rows: &mut [RunRow], controllers: &[ControllerId]) {
-    let pos = |c: &ControllerId| {
-        controllers
-            .iter()
-            .position(|x| x == c)
-            .unwrap_or(usize::MAX)
-    };
-    rows.sort_by_key(|a| (a.sample, pos(&a.controller)));
-}
-
-/// Build an outcome from rows (sorts them and computes the summaries).
-pub fn outcome_from_rows(
-    meta: SweepMeta,
-    shard: (usize, usize),
-    mut rows: Vec<RunRow>,
-) -> SweepOutcome {
-    sort_rows(&mut rows, &meta.controllers);
-    let summaries = summarize(&meta.controllers, &meta.params, &rows);
-    SweepOutcome {
-        meta,
-        shard,
-        merged_from_shards: None,
-        rows,
-        summaries,
-    }
 }
 
 /// Merge shard output folders into `out`: their `sweep.json` must describe the same sweep with

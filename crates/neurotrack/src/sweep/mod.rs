@@ -77,6 +77,8 @@
 mod kernel;
 mod lanes;
 mod merge;
+mod meta;
+mod outcome;
 mod params;
 mod run;
 mod runs;
@@ -86,20 +88,20 @@ mod summary;
 
 pub use kernel::{LaneKernel, LaneMath};
 pub use lanes::LaneWidth;
-pub use merge::{
-    merge, merge_into, outcome_from_rows, write_outputs, write_outputs_into, LaneRecord, ShardInfo,
-    SweepJson, SweepMeta, SWEEP_JSON_FORMAT,
-};
+pub use merge::{merge, merge_into, write_outputs, write_outputs_into};
+pub use meta::{LaneRecord, ShardInfo, SweepJson, SweepMeta, SWEEP_JSON_FORMAT};
 pub use params::{
     check_path, set_path, Distribution, ParamValue, DISTRIBUTIONS, MAX_PATH_BYTES,
     MAX_PATH_COMPONENTS, NORMAL_Z_MAX,
 };
 pub(crate) use run::{check_point, evaluate_points};
-pub use run::{run_sweep, sweep_threads, SweepOptions, SweepOutcome, SweepUser, UserFactory};
+pub use run::{run_sweep, sweep_threads, SweepOptions, SweepUser, UserFactory};
 pub use runs::{parse_runs_csv, runs_csv, runs_csv_header, RunRow, METRICS};
 pub use shard::{parse_shard, shard_from_env};
 pub use spec::{MonteCarloFile, SweepDesign, SweepFile, SweepSpec};
-pub use summary::{quantile, summarize, Stats, Summary, WorstCase};
+pub use summary::{
+    outcome_from_rows, quantile, summarize, Stats, Summary, SweepOutcome, WorstCase,
+};
 
 use crate::error::Error;
 

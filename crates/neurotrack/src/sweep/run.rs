@@ -3,21 +3,19 @@
 use super::cfg_err;
 use super::kernel::{LaneKernel, LaneMath};
 use super::lanes::{run_batch, BatchRun, LaneWidth};
-use super::merge::{outcome_from_rows, SweepMeta};
+use super::outcome::Outcome;
 use super::params::ParamValue;
 use super::runs::RunRow;
 use super::shard::check_shard;
 use super::spec::SweepSpec;
-use super::summary::Summary;
+use super::summary::{outcome_from_rows, SweepOutcome};
 use crate::controllers::{ControllerId, ControllerKind, UserController};
 use crate::error::{Error, Result};
 use crate::limits;
 use crate::progress::Progress;
-use crate::requirements::RequirementsJson;
-use crate::runner::{run_checked, MetricsJson, RunOptions};
+use crate::runner::{run_checked, RunOptions};
 use crate::scenario::{Checked, ScanCache, Scenario};
 use crate::status::RunStatus;
-use neurotrack_core::N_METRICS;
 
 /// Options of [`run_sweep`].
 #[derive(Clone, Copy)]
@@ -87,66 +85,12 @@ impl std::fmt::Debug for SweepOptions<'_> {
     }
 }
 
-/// The result of a sweep (or of a merge): its metadata, rows and summaries.
-#[derive(Clone, Debug)]
-pub struct SweepOutcome {
-    /// The sweep.
-    pub meta: SweepMeta,
-    /// The shard the rows cover (`(0, 1)` for the whole sweep).
-    pub shard: (usize, usize),
-    /// For merged outcomes: how many shards were merged.
-    pub merged_from_shards: Option<usize>,
-    /// The rows, sorted by (sample, controller order).
-    pub rows: Vec<RunRow>,
-    /// One summary per controller, in controller order.
-    pub summaries: Vec<Summary>,
-}
-
 /// Passes on only the cancellation of the sweep's progress to one run.
 struct CancelOnly<'a>(&'a dyn Progress);
 
 impl Progress for CancelOnly<'_> {
     fn cancelled(&self) -> bool {
         self.0.cancelled()
-    }
-}
-
-/// What a sweep keeps of a run: its status, metrics (in [`super::METRICS`] order), message and
-/// requirements' margins.
-#[derive(Clone, Debug, PartialEq)]
-pub(crate) struct Outcome {
-    pub(crate) status: RunStatus,
-    pub(crate) metrics: [Option<f64>; N_METRICS],
-    pub(crate) message: Option<String>,
-    pub(crate) requirements: RequirementsJson,
-}
-
-impl Outcome {
-    /// A run's outcome from its status, metrics, message (an empty message is none) and
-    /// margins.
-    pub(super) fn of(
-        status: RunStatus,
-        m: &MetricsJson,
-        message: Option<String>,
-        requirements: RequirementsJson,
-    ) -> Self {
-        Self {
-            status,
-            metrics: m.values(),
-            message: message.filter(|s| !s.is_empty()),
-            requirements,
-        }
-    }
-
-    /// A run that could not start or did not finish: `status` (`invalid`, `panicked`), no
-    /// metrics, the message.
-    pub(super) fn failed(status: RunStatus, message: String) -> Self {
-        Self {
-            status,
-            metrics: [None; N_METRICS],
-            message: Some(message),
-            requirements: RequirementsJson::default(),
-        }
     }
 }
 

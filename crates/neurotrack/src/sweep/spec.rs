@@ -1,7 +1,7 @@
 //! The sweep file and the loaded, checked sweep ([`SweepSpec`]).
 
 use super::cfg_err;
-use super::merge::{SweepMeta, SWEEP_JSON_FORMAT};
+use super::meta::{SweepMeta, SWEEP_JSON_FORMAT};
 use super::params::{check_path, set_path, short_path, Distribution, ParamValue};
 use crate::controllers::ControllerKind;
 use crate::error::{Error, Result};

@@ -1,8 +1,7 @@
 //! Per-controller statistics and worst cases, and the `summary.json` / `summary.md` texts.
 
-use super::merge::{LaneRecord, ShardInfo, SweepJson};
+use super::meta::{LaneRecord, ShardInfo, SweepJson, SweepMeta};
 use super::params::ParamValue;
-use super::run::SweepOutcome;
 use super::runs::{runs_csv, RunRow, METRICS};
 use crate::controllers::ControllerId;
 use crate::error::Result;
@@ -178,6 +177,49 @@ pub fn summarize(controllers: &[ControllerId], params: &[String], rows: &[RunRow
             }
         })
         .collect()
+}
+
+/// The result of a sweep (or of a merge): its metadata, rows and summaries.
+#[derive(Clone, Debug)]
+pub struct SweepOutcome {
+    /// The sweep.
+    pub meta: SweepMeta,
+    /// The shard the rows cover (`(0, 1)` for the whole sweep).
+    pub shard: (usize, usize),
+    /// For merged outcomes: how many shards were merged.
+    pub merged_from_shards: Option<usize>,
+    /// The rows, sorted by (sample, controller order).
+    pub rows: Vec<RunRow>,
+    /// One summary per controller, in controller order.
+    pub summaries: Vec<Summary>,
+}
+
+/// Sort rows by (sample, controller order).
+fn sort_rows(rows: &mut [RunRow], controllers: &[ControllerId]) {
+    let pos = |c: &ControllerId| {
+        controllers
+            .iter()
+            .position(|x| x == c)
+            .unwrap_or(usize::MAX)
+    };
+    rows.sort_by_key(|a| (a.sample, pos(&a.controller)));
+}
+
+/// Build an outcome from rows (sorts them and computes the summaries).
+pub fn outcome_from_rows(
+    meta: SweepMeta,
+    shard: (usize, usize),
+    mut rows: Vec<RunRow>,
+) -> SweepOutcome {
+    sort_rows(&mut rows, &meta.controllers);
+    let summaries = summarize(&meta.controllers, &meta.params, &rows);
+    SweepOutcome {
+        meta,
+        shard,
+        merged_from_shards: None,
+        rows,
+        summaries,
+    }
 }
 
 #[derive(Serialize)]
@@ -391,9 +433,10 @@ fn num(x: f64) -> String {
 
 #[cfg(test)]
 mod tests {
+    use super::outcome_from_rows;
     use super::*;
     use crate::controllers::ControllerKind;
-    use crate::sweep::merge::{outcome_from_rows, SweepMeta};
+    use crate::sweep::meta::SweepMeta;
 
     #[test]
     fn quantiles_by_linear_interpolation() {
