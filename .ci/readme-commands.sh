@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Run every command of the README's shell blocks, as a new user would type them after the
-# documented install step, and fail when one fails.
+# Run every command of the README's shell blocks, and then of docs/usage.md's (the reference the
+# README points to), as a new user would type them after the documented install step, and fail
+# when one fails.
 #
-# Which commands: every line of every ```sh block of README.md (a trailing `# comment` is
-# dropped), in order. A block is skipped when the line just before its opening fence is an HTML
+# Which commands: every line of every ```sh block of README.md, then of docs/usage.md (a trailing
+# `# comment` is dropped), in order. A block is skipped when the line just before its opening fence is an HTML
 # comment `<!-- not-run: REASON -->`. Use that for commands that need root or that another CI step
 # runs; the reason is printed. Blocks in other languages (```toml, ```text, ...) are never run.
 #
@@ -22,14 +23,7 @@
 # Output folders that the commands create (out/, paper-out/, compare-out/) are removed at the end
 # unless they existed before.
 #
-# Run end to end on 2026-12-16 on main (89caab1, before the workspace hack), after `cargo build
-# --workspace --release`, 2 cores shared with other helpers' builds (load average 7-16): 21
-# commands passed, 9 skipped, none failed, in 27 min 31 s wall (10 min 41 s user). Most of it
-# was compiling again what the release build had compiled with other features: cargo install
-# 245 s, the control_loop example 545 s, bench steps 509 s, bench lmi 259 s (bench sweep 65 s);
-# the 13 `neurotrack` commands, `cargo build --release` and `cargo run -- paper` took 0-9 s each. With the hack,
-# .ci/units.py counts 5 units left to compile in this step after the tests step (96 before).
-# Budget: 5 minutes on 2 cores after the tests step (only the bench and example targets and the
+# Budget: 6 minutes on 2 cores after the tests step (only the bench and example targets and the
 # binary's links are compiled; the bench profile is the release profile).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -55,9 +49,11 @@ cp crates/neurotrack/sweeps/paper-mc.toml crates/neurotrack/sweeps/paper-mc-scen
 sed -i -e 's/^samples = 1000$/samples = 20/' -e 's/^duration = 60.0$/duration = 10.0/' "$tmp/paper-mc.toml"
 grep -q '^samples = 20$' "$tmp/paper-mc.toml" || { echo "paper-mc.toml changed: update $0" >&2; exit 1; }
 
-python3 - README.md >"$tmp/commands" <<'EOF'
+python3 - README.md docs/usage.md >"$tmp/commands" <<'EOF'
 import re, sys
-lines = open(sys.argv[1], encoding="utf-8").read().splitlines()
+lines = []
+for path in sys.argv[1:]:
+    lines += open(path, encoding="utf-8").read().splitlines() + [""]
 i, prev = 0, ""
 while i < len(lines):
     line = lines[i]
