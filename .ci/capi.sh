@@ -46,4 +46,44 @@ cli=${CARGO_TARGET_DIR:-target}/release/neurotrack
 cargo build --release -q -p neurotrack-cli
 "$cli" compare --preset paper --controllers kanayama --plugin "$tmp/plugin.so" --duration 10 --out "$tmp/cmp"
 grep -q '"c-kanayama"' "$tmp/cmp/metrics.json"
+
+# The golden traces (crates/neurotrack/tests/golden/traces.json) from C: every trace's poses
+# (a `neurotrack run`) through the C program examples/c/golden.c give the kit's loop digest, and
+# the built-in c30 wrapped as a plugin (examples/c/plugin_builtin.c) gives paper / c30's run.
+cc -std=c11 $flags examples/c/golden.c -o "$tmp/golden" $(pkg-config --cflags --libs neurotrack)
+python3 - crates/neurotrack/tests/golden/traces.json >"$tmp/cases" <<'PY'
+import json, sys
+for t in json.load(open(sys.argv[1]))["traces"]:
+    print(t["scenario"], t["controller"], repr(t["dt"]), repr(t["steps"] * t["dt"]), t["loop_digest"], t["series_digest"])
+PY
+digest_csv() {
+  python3 - "$1" <<'PY'
+import csv, struct, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+h = 0xCBF29CE484222325
+for r in rows:
+    for c in ("t", "x", "y", "theta", "theta_d", "v", "omega"):
+        for b in struct.pack("<d", float(r[c])):
+            h = ((h ^ b) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
+print(f"{h:016x}")
+PY
+}
+n=0
+while read -r scn ctl dt dur loopd seriesd; do
+  "$cli" run --preset "$scn" --controller "$ctl" --duration "$dur" --out "$tmp/g-$scn-$ctl" >/dev/null 2>&1
+  [ "$(digest_csv "$tmp/g-$scn-$ctl/timeseries.csv")" = "$seriesd" ] ||
+    { echo "golden: $scn / $ctl: the CLI's run differs from the kit" >&2; exit 1; }
+  got=$(LD_LIBRARY_PATH="$tmp/prefix/lib" "$tmp/golden" "$scn" "$ctl" "$dt" "$tmp/g-$scn-$ctl/timeseries.csv")
+  [ "${got%% *}" = "$loopd" ] ||
+    { echo "golden: $scn / $ctl: the C loop gives ${got%% *}, the kit $loopd" >&2; exit 1; }
+  n=$((n + 1))
+done <"$tmp/cases"
+cc -std=c11 $flags -shared -fPIC -Icrates/neurotrack-capi/include examples/c/plugin_builtin.c \
+  -o "$tmp/plugin_c30.so" $(pkg-config --cflags --libs neurotrack)
+LD_LIBRARY_PATH="$tmp/prefix/lib" "$cli" run --preset paper --plugin "$tmp/plugin_c30.so" \
+  --duration 2.0 --out "$tmp/wrapped" >/dev/null
+want=$(awk '$1 == "paper" && $2 == "c30" {print $6}' "$tmp/cases")
+[ "$(digest_csv "$tmp/wrapped/timeseries.csv")" = "$want" ] ||
+  { echo "golden: c30 wrapped as a plugin differs from the built-in's run" >&2; exit 1; }
+echo "golden traces: $n C loops and the plugin-wrapped c30 reproduce the kit bit for bit"
 echo "C ABI: header current; C and C++ examples built and run (shared and static); the C plugin runs in compare"

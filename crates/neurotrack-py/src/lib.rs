@@ -1026,6 +1026,73 @@ fn robot_check(
     })
 }
 
+/// `neurotrack compare`: metrics.json's text. Each item of `controllers` is a built-in
+/// controller's name, a Python controller object (its label: the class's name, as in `run`) or
+/// a `(label, object)` pair; `None`: the CLI's default set.
+#[pyfunction]
+#[pyo3(signature = (scenario, out_dir, controllers=None, force=false, duration=None))]
+fn compare(
+    py: Python<'_>,
+    scenario: PyRef<'_, PyScenario>,
+    out_dir: PathBuf,
+    controllers: Option<Vec<Bound<'_, PyAny>>>,
+    force: bool,
+    duration: Option<f64>,
+) -> PyResult<String> {
+    let mut scn = scenario.inner.clone();
+    drop(scenario);
+    if let Some(d) = duration {
+        scn.duration = d;
+    }
+    let shared: SharedError = Default::default();
+    let mut entries = Vec::new();
+    match controllers {
+        None => entries.extend(
+            neurotrack::default_controllers()
+                .into_iter()
+                .map(neurotrack::CompareEntry::Builtin),
+        ),
+        Some(items) => {
+            for item in items {
+                if let Ok(name) = item.extract::<String>() {
+                    let kind = name.parse().map_err(|e| lib_err(py, e))?;
+                    entries.push(neurotrack::CompareEntry::Builtin(kind));
+                    continue;
+                }
+                let (label, obj) = match item.extract::<(String, Bound<'_, PyAny>)>() {
+                    Ok((l, o)) => (Some(l), o),
+                    Err(_) => (None, item),
+                };
+                if !obj.hasattr("update")? {
+                    return Err(PyTypeError::new_err(
+                        "each controller must be a name of controllers(), an object with update(t, pose, ref) -> (v, omega), or a (label, object) pair",
+                    ));
+                }
+                let label = python_label(&obj, label)?;
+                let ctl = PyController {
+                    obj: obj.unbind(),
+                    error: None,
+                    shared: Some((shared.clone(), label.clone())),
+                };
+                entries.push(neurotrack::CompareEntry::User(label, Box::new(ctl)));
+            }
+        }
+    }
+    let out = out_dir.clone();
+    let done = detach_cancellable(py, move |_progress| {
+        neurotrack::compare_all(&scn, entries, &out, force, None)?;
+        let p = out.join("metrics.json");
+        std::fs::read_to_string(&p).map_err(|e| neurotrack::Error::io(&p, e))
+    });
+    let kept = shared.lock().unwrap_or_else(|p| p.into_inner()).take();
+    if let Some((label, t, e)) = kept {
+        let note = format!("raised by the controller `{label}` at t = {t} s (in compare)");
+        let _ = e.value(py).call_method1("add_note", (note,));
+        return Err(e);
+    }
+    done
+}
+
 /// `neurotrack falsify`: falsify.json's text. `path` (a falsify TOML file) or `json` (its
 /// content as JSON, with `base_dir` for relative paths).
 #[pyfunction]
@@ -1244,5 +1311,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(paper, m)?)?;
     m.add_function(wrap_pyfunction!(robot_check, m)?)?;
     m.add_function(wrap_pyfunction!(falsify, m)?)?;
+    m.add_function(wrap_pyfunction!(compare, m)?)?;
     Ok(())
 }

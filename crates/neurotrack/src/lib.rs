@@ -90,6 +90,7 @@ pub mod design;
 mod error;
 pub mod falsify;
 mod figures;
+pub mod golden;
 pub mod limits;
 pub mod output;
 mod paper;

@@ -60,6 +60,7 @@ __all__ = [
     "SweepResult",
     "SweepSpec",
     "controllers",
+    "compare",
     "design",
     "falsify",
     "paper",
@@ -379,6 +380,26 @@ def robot_check(
     ``periods_s`` and ``verdicts`` (one dict per cell). The GIL is released; Ctrl-C stops it.
     """
     text = _native.robot_check(scenario, os.fspath(out_dir), controllers, force)
+    result: Dict[str, Any] = _json.loads(text)
+    return result
+
+
+def compare(
+    scenario: Scenario,
+    out_dir: Union[str, "os.PathLike[str]"],
+    controllers: Optional[Sequence[Any]] = None,
+    force: bool = False,
+    duration: Optional[float] = None,
+) -> Dict[str, Any]:
+    """``neurotrack compare`` on ``scenario``: each controller run on it, metrics.json, metrics.md
+    and the compare_*.svg/.png figures written into ``out_dir`` under the CLI's output-folder
+    rules (``force=True`` as ``--force``). Each item of ``controllers`` is a built-in name, your
+    own controller object (``update(t, pose, ref) -> (v, omega)``, optional ``reset(scenario)``;
+    labelled by its class's name as in :func:`run`) or a ``(label, object)`` pair; ``None`` runs
+    the CLI's default set. Returns metrics.json as a dict (``runs``: label -> the keys of
+    ``neurotrack run``'s metrics.json). An exception raised in ``update`` is raised with ``t``.
+    """
+    text = _native.compare(scenario, os.fspath(out_dir), controllers, force, duration)
     result: Dict[str, Any] = _json.loads(text)
     return result
 

@@ -211,6 +211,16 @@ def robot_check(
     it is and time-scaled to fit; writes verdicts.json/.md, the figure and report.html, returns
     verdicts.json as a dict."""
 
+def compare(
+    scenario: Scenario,
+    out_dir: _Path,
+    controllers: Optional[Sequence[Any]] = None,
+    force: bool = False,
+    duration: Optional[float] = None,
+) -> Dict[str, Any]:
+    """``neurotrack compare``: built-in names, controller objects or ``(label, object)`` pairs;
+    writes metrics.json, metrics.md and the figures, returns metrics.json as a dict."""
+
 def falsify(
     spec: Union[str, "os.PathLike[str]", Dict[str, Any]],
     out_dir: _Path,
