@@ -51,6 +51,7 @@ grep -q '"c-kanayama"' "$tmp/cmp/metrics.json"
 # (a `neurotrack run`) through the C program examples/c/golden.c give the kit's loop digest, and
 # the built-in c30 wrapped as a plugin (examples/c/plugin_builtin.c) gives paper / c30's run.
 cc -std=c11 $flags examples/c/golden.c -o "$tmp/golden" $(pkg-config --cflags --libs neurotrack)
+c++ -std=c++17 $flags -x c++ examples/c/golden.c -x none -o "$tmp/golden-cpp" $(pkg-config --cflags --libs neurotrack)
 python3 - crates/neurotrack/tests/golden/traces.json >"$tmp/cases" <<'PY'
 import json, sys
 for t in json.load(open(sys.argv[1]))["traces"]:
@@ -73,9 +74,11 @@ while read -r scn ctl dt dur loopd seriesd; do
   "$cli" run --preset "$scn" --controller "$ctl" --duration "$dur" --out "$tmp/g-$scn-$ctl" >/dev/null 2>&1
   [ "$(digest_csv "$tmp/g-$scn-$ctl/timeseries.csv")" = "$seriesd" ] ||
     { echo "golden: $scn / $ctl: the CLI's run differs from the kit" >&2; exit 1; }
-  got=$(LD_LIBRARY_PATH="$tmp/prefix/lib" "$tmp/golden" "$scn" "$ctl" "$dt" "$tmp/g-$scn-$ctl/timeseries.csv")
-  [ "${got%% *}" = "$loopd" ] ||
-    { echo "golden: $scn / $ctl: the C loop gives ${got%% *}, the kit $loopd" >&2; exit 1; }
+  for prog in golden golden-cpp; do
+    got=$(LD_LIBRARY_PATH="$tmp/prefix/lib" "$tmp/$prog" "$scn" "$ctl" "$dt" "$tmp/g-$scn-$ctl/timeseries.csv")
+    [ "${got%% *}" = "$loopd" ] ||
+      { echo "golden: $scn / $ctl: $prog gives ${got%% *}, the kit $loopd" >&2; exit 1; }
+  done
   n=$((n + 1))
 done <"$tmp/cases"
 cc -std=c11 $flags -shared -fPIC -Icrates/neurotrack-capi/include examples/c/plugin_builtin.c \
@@ -85,5 +88,5 @@ LD_LIBRARY_PATH="$tmp/prefix/lib" "$cli" run --preset paper --plugin "$tmp/plugi
 want=$(awk '$1 == "paper" && $2 == "c30" {print $6}' "$tmp/cases")
 [ "$(digest_csv "$tmp/wrapped/timeseries.csv")" = "$want" ] ||
   { echo "golden: c30 wrapped as a plugin differs from the built-in's run" >&2; exit 1; }
-echo "golden traces: $n C loops and the plugin-wrapped c30 reproduce the kit bit for bit"
+echo "golden traces: $n loops from C and from C++ and the plugin-wrapped c30 reproduce the kit bit for bit"
 echo "C ABI: header current; C and C++ examples built and run (shared and static); the C plugin runs in compare"

@@ -1,7 +1,8 @@
 /*
- * The golden traces from C: feed the poses of a `neurotrack run` (its timeseries.csv) to the C
- * ABI's control loop and print the FNV-1a 64 digest of the commands, which must equal the
- * `loop_digest` of crates/neurotrack/tests/golden/traces.json (.ci/capi.sh checks every trace):
+ * The golden traces from C and C++ (the file compiles as both): feed the poses of a `neurotrack
+ * run` (its timeseries.csv) to the C ABI's control loop and print the FNV-1a 64 digest of the
+ * commands, which must equal the `loop_digest` of crates/neurotrack/tests/golden/traces.json
+ * (.ci/capi.sh checks every trace, built both ways):
  *
  *   neurotrack run --preset paper --controller dnn-ism --duration 2.0 --out out/g
  *   ./golden paper dnn-ism 0.001 out/g/timeseries.csv

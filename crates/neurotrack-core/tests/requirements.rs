@@ -138,3 +138,29 @@ fn the_barrier_applies_only_to_runs_that_have_one_and_nan_is_a_violation() {
         .min_margin()
         .is_none());
 }
+
+#[test]
+fn names_and_units_are_the_documented_keys() {
+    // The keys of `[requirements]`, metrics.json and runs.csv (a public contract) and the units
+    // of docs/falsify.md's table.
+    let names: Vec<&str> = Requirement::ALL.iter().map(|r| r.name()).collect();
+    assert_eq!(
+        names,
+        [
+            "error_after",
+            "lateral_after",
+            "v_max",
+            "omega_max",
+            "barrier",
+            "no_divergence"
+        ]
+    );
+    let units: Vec<&str> = Requirement::ALL.iter().map(|r| r.unit()).collect();
+    assert_eq!(units, ["m", "m", "m/s", "rad/s", "barrier units", "m"]);
+    // Nothing required: no requirement is active and the accumulator says so.
+    assert!(Requirements::default().is_empty());
+    assert!(!ALL.is_empty());
+    assert!(!RequirementsAccumulator::new(Requirements::default(), true).is_active());
+    assert!(RequirementsAccumulator::new(ALL, false).is_active());
+    assert_eq!(ALL.active().count(), 6);
+}

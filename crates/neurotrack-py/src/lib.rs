@@ -403,6 +403,25 @@ impl PyScenario {
         bridge::set_paths(&mut self.inner, vec![(path, v)]).map_err(|e| lib_err(py, e))
     }
 
+    /// Use a design (a dict as `design()` returns it, or its JSON text): everything it implies,
+    /// the gain `K` of Theorem 2 and `nominal_sign = 1` (`u0 = +K e`), as `run(design=...)` does.
+    /// Raises ConfigError if the design has no solved `K`; the scenario is then unchanged.
+    fn apply_design(&mut self, py: Python<'_>, design: &Bound<'_, PyAny>) -> PyResult<()> {
+        let text: String = match design.extract::<String>() {
+            Ok(t) => t,
+            Err(_) => py
+                .import("json")?
+                .call_method1("dumps", (design,))?
+                .extract()?,
+        };
+        let k = neurotrack::design::k_from_json(&text, "design").map_err(|e| lib_err(py, e))?;
+        let mut scn = self.inner.clone();
+        neurotrack::design::apply_k(&mut scn, &k);
+        scn.check().map_err(|e| lib_err(py, e))?;
+        self.inner = scn;
+        Ok(())
+    }
+
     /// Set several dotted paths (a dict or (path, value) pairs), validated once at the end.
     fn update(&mut self, py: Python<'_>, edits: &Bound<'_, PyAny>) -> PyResult<()> {
         let edits: Vec<(String, Bound<'_, PyAny>)> = if edits.is_instance_of::<PyDict>() {

@@ -58,6 +58,24 @@ fn b() -> nalgebra::Matrix3x2<f64> {
     neurotrack_core::error::b_matrix()
 }
 
+/// The largest real part of `eig(A + B K)` over the vertices of the scenario's design model
+/// (`[design] model`): whether the nominal feedback `u0 = K e` stabilises Theorem 2's model.
+pub(crate) fn nominal_closed_loop_max_re(
+    scn: &Scenario,
+    checked: &Checked,
+    k: &Matrix2x3<f64>,
+) -> f64 {
+    let a0 = &scn.controllers.dnn_ism.dnn.a0;
+    let vertices = match scn.design.model {
+        DesignModel::Sliding => sliding_vertices(scn, checked),
+        DesignModel::A0 => vec![Matrix3::from_fn(|i, j| a0[i][j])],
+    };
+    vertices
+        .iter()
+        .map(|a| neurotrack_design::linalg::spectral_abscissa(&(a + b() * k)))
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
 /// The vertices of the sliding-surface dynamics (working reading) over the reference:
 /// `[[-10, 0, 0], [0, -10, 0], [v, -w, 0]]` with `v` in `[v_min, v_max]` and `w` in
 /// `[-(1 + d_max) omega_max, (1 + d_max) omega_max]` (rows 1-2 are `G A0`, row 3 is eq. (5)).

@@ -70,6 +70,11 @@ class Scenario:
     def update(self, edits: Union[Mapping[str, _Value], Sequence[Tuple[str, _Value]]]) -> None:
         """Set several dotted paths at once, validated once at the end (for fields that are only
         valid together). The bounds of :meth:`set`, the size one budget for all the values."""
+    def apply_design(self, design: Union[str, Dict[str, Any]]) -> None:
+        """Use a design (the dict of :func:`design`, or its JSON text): its gain ``K`` with
+        ``nominal_sign = 1`` (``u0 = +K e``), everything the design implies. A ``K`` set by path
+        without ``nominal_sign`` that only ``u0 = +K e`` stabilises is refused (ConfigError on
+        ``controllers.dnn_ism.nominal_sign``) when the DNN + ISM is built."""
     def check(self) -> None:
         """Validate as ``neurotrack run`` does before simulating; raises ConfigError."""
     def copy(self) -> "Scenario":

@@ -188,6 +188,30 @@ impl Scenario {
         (dabs * (wmax * wmax + vmax * vmax).sqrt() + c.gamma) / (1.0 + dmin)
     }
 
+    /// In the working reading without an explicit `nominal_sign` (its default `u0 = -K e`), a `K`
+    /// for which `-K` leaves the nominal loop of Theorem 2 unstable (`max Re eig(A + B (-K)) >=
+    /// 0` over the design model's vertices) while `+K` stabilises it is a `K` designed for
+    /// `u0 = +K e` (`neurotrack design`'s): refused, naming `nominal_sign`, rather than run into
+    /// its barrier. An explicit `nominal_sign` (and the as-printed reading) is taken as given.
+    fn check_nominal_sign(&self, checked: &Checked) -> Result<()> {
+        let c = &self.controllers.dnn_ism;
+        if c.nominal_sign.is_some() || c.reading != ReadingCfg::Working {
+            return Ok(());
+        }
+        let k = Matrix2x3::from_fn(|i, j| c.k[i][j]);
+        let minus = crate::design::nominal_closed_loop_max_re(self, checked, &-k);
+        let plus = crate::design::nominal_closed_loop_max_re(self, checked, &k);
+        if minus >= 0.0 && plus < 0.0 {
+            return Err(err(
+                "controllers.dnn_ism.nominal_sign",
+                format!(
+                    "not set, so u0 = -K e (the working reading's default); with this K that leaves the nominal loop unstable (max Re eig(A - B K) = {minus:.4} over the design model's vertices) while u0 = +K e stabilises it ({plus:.4}): a K from `neurotrack design` needs nominal_sign = 1 (set it with K, or use `--design` / Scenario.apply_design)"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// Validate and build the DNN + ISM controller for one of its kinds (`dnn-ism`,
     /// `dnn-ism-bl`, `ism`); returns it with the validation warnings.
     pub fn dnn_ism(
@@ -197,6 +221,7 @@ impl Scenario {
     ) -> Result<(DnnIsm, Vec<crate::error::Warning>)> {
         let mut warnings = Vec::new();
         self.check_dnn_ism(kind, &mut warnings)?;
+        self.check_nominal_sign(checked)?;
         let c = &self.controllers.dnn_ism;
         let d = &c.dnn;
         let (sigma1, sigma2) = self.sigmoids()?;
