@@ -131,6 +131,18 @@ struct Last<H> {
     hold: H,
 }
 
+/// The representative of the angle `theta` modulo `2 pi` nearest `prev`: `theta` itself, bit for
+/// bit, when it is within `pi` of `prev` (a continuous heading), else `theta - 2 pi k` with
+/// `k = round((theta - prev) / 2 pi)` (a heading wrapped to `(-pi, pi]`).
+pub fn unwrap_near(theta: f64, prev: f64) -> f64 {
+    let k = libm::round((theta - prev) / core::f64::consts::TAU);
+    if k == 0.0 || !k.is_finite() {
+        theta
+    } else {
+        theta - k * core::f64::consts::TAU
+    }
+}
+
 /// A control loop for a robot program that calls the controller at its own rate.
 ///
 /// [`Simulator`](crate::sim::Simulator) owns the plant. On a robot the plant is the real robot:
@@ -255,7 +267,15 @@ impl<C: Controller> ControlLoop<C> {
     /// Advance the controller's states to `t` and sample it on the measured `pose` and the
     /// reference sample `r`: the command to apply until the next update. See the
     /// [`ControlLoop`] for the contract; on error nothing changes.
-    pub fn update(&mut self, t: f64, pose: Pose, r: RefSample) -> Result<Input, LoopError> {
+    ///
+    /// `r.theta_d` is an angle: the loop uses its representative modulo `2 pi` nearest the
+    /// previous update's (the first update's as given, see [`unwrap_near`]), so a reference
+    /// heading wrapped to `(-pi, pi]` and a continuous one give the same commands (to round-off:
+    /// a wrapped heading is shifted back by `2 pi k`, one rounding).
+    pub fn update(&mut self, t: f64, pose: Pose, mut r: RefSample) -> Result<Input, LoopError> {
+        if let Some(last) = &self.last {
+            r.theta_d = unwrap_near(r.theta_d, last.ctx.r.theta_d);
+        }
         let finite = [
             pose.x, pose.y, pose.theta, r.x_d, r.y_d, r.theta_d, r.v_d, r.omega_d,
         ]

@@ -49,7 +49,7 @@ mod robot;
 mod sigmoid;
 mod sim;
 
-pub use control_loop::{ControlLoop, LoopConfig, LoopError, MeasurementHold};
+pub use control_loop::{unwrap_near, ControlLoop, LoopConfig, LoopError, MeasurementHold};
 pub use disturbance::{
     sine_sum, AssumptionViolation, Disturbance, PiecewiseNoise, Sine, SlipBursts, MAX_SINES,
 };

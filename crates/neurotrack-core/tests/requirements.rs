@@ -109,6 +109,7 @@ fn a_stopped_run_counts_its_stop_and_caps_the_margins_at_zero() {
     let v = o.get(Requirement::VMax).unwrap();
     assert_eq!((v.margin, v.t_worst), (0.0, 1.5), "capped at 0 at the stop");
     assert!(o.iter().all(|m| m.stopped && !m.satisfied()));
+    assert!(!o.all_satisfied());
     let diverged = SimFault {
         t: 1.5,
         reason: StopReason::ErrorBound {

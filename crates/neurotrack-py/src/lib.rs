@@ -470,7 +470,8 @@ impl PyScenario {
     }
 
     /// The reference sample `(x_d, y_d, theta_d, v_d, omega_d)` at `t`, for
-    /// `ControlLoop.update`; `theta_d` defaults to the tangent angle at `t` in (-pi, pi].
+    /// `ControlLoop.update`; `theta_d` defaults to the tangent angle at `t` in (-pi, pi], which
+    /// the loop takes modulo 2 pi (the representative nearest its previous update's).
     #[pyo3(signature = (t, theta_d=None))]
     fn reference(
         &self,

@@ -159,3 +159,25 @@ def test_reset_and_resume():
     lp.reset()
     assert lp.last_time is None
     lp.update(*feed(scn, 0))
+
+
+def test_the_loop_takes_the_reference_heading_modulo_two_pi():
+    # The paper's heading crosses pi at t = 3.751 s: Scenario.reference wraps it to (-pi, pi],
+    # and the loop takes it modulo 2 pi. dnn-ism runs through the wrap (it raised LoopError),
+    # and c30 (linear in e1) gives the command of the continuous heading (the run's theta_d).
+    scn = nt.Scenario.preset("paper")
+    columns = ("t", "x", "y", "theta", "theta_d")
+    # dnn-ism's loop on its own run's poses (the identifier follows its own commands).
+    r = nt.run(scn, controller="dnn-ism", duration=5.0)
+    dnn = nt.ControlLoop(scn, controller="dnn-ism")
+    for t, x, y, th, _ in zip(*(r.series[c] for c in columns)):
+        v, w = dnn.update(t, (x, y, th), scn.reference(t))
+        assert math.isfinite(v) and math.isfinite(w)
+    r = nt.run(scn, controller="c30", duration=5.0)
+    wrapped = nt.ControlLoop(scn, controller="c30")
+    continuous = nt.ControlLoop(scn, controller="c30")
+    for t, x, y, th, thd in zip(*(r.series[c] for c in columns)):
+        a = wrapped.update(t, (x, y, th), scn.reference(t))
+        b = continuous.update(t, (x, y, th), scn.reference(t, thd))
+        assert abs(a[1] - b[1]) <= 1e-6 * max(1.0, abs(b[1])), t
+        assert abs(a[0] - b[0]) <= 1e-6 * max(1.0, abs(b[0])), t

@@ -82,7 +82,8 @@ class Scenario:
     def reference(self, t: float, theta_d: Optional[float] = None) -> Tuple[float, float, float, float, float]:
         """The reference sample ``(x_d, y_d, theta_d, v_d, omega_d)`` at ``t`` (for
         :meth:`ControlLoop.update`); ``theta_d`` defaults to the tangent angle at ``t`` in
-        ``(-pi, pi]`` (integrate ``omega_d`` for a continuous one)."""
+        ``(-pi, pi]``, which the loop takes modulo ``2 pi`` (the representative nearest its
+        previous update's), so a wrapped and a continuous heading give the same commands."""
     def theta_d0(self) -> float:
         """The reference's heading at ``t = 0``."""
     @property
