@@ -249,6 +249,17 @@ fn to_toml_at(
         spend(budget, v.len()?, at)?;
         return Ok(toml::Value::String(v.extract()?));
     }
+    // numpy arrays and scalars of bools, integers and floats: their Python values (`tolist()`:
+    // a bool, an int or a float, or nested lists), refused by their size before they are copied.
+    if v.hasattr("dtype")? && v.hasattr("tolist")? && v.hasattr("size")? {
+        let kind: String = v.getattr("dtype")?.getattr("kind")?.extract()?;
+        if matches!(kind.as_str(), "b" | "i" | "u" | "f") {
+            let size: usize = v.getattr("size")?.extract()?;
+            spend(budget, size, at)?;
+            let plain = v.call_method0("tolist")?;
+            return to_toml_at(&plain, field, at, depth, budget);
+        }
+    }
     let container = v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>();
     if container || v.is_instance_of::<PyDict>() {
         if depth >= bridge::MAX_VALUE_DEPTH {

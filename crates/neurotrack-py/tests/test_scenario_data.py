@@ -28,3 +28,25 @@ def test_get_to_dict_and_from_dict_round_trip_the_scenario():
     assert e.value.field == "duration"
     with pytest.raises(nt.ParseError):
         nt.Scenario.from_dict({"no_such_field": 1})
+
+
+def test_set_takes_numpy_scalars_bools_and_arrays_as_their_python_values():
+    import numpy as np
+
+    scn = nt.Scenario.preset("noisy")
+    scn.set("noise.seed", np.int64(4))
+    assert scn.get("noise.seed") == 4 and isinstance(scn.get("noise.seed"), int)
+    scn.set("initial_pose.x", np.float32(1.0))
+    assert scn.get("initial_pose.x") == 1.0
+    k = np.array([[1.75, 0.0, 3.4097], [0.0, 1.55, 0.0]])
+    scn.set("controllers.dnn_ism.k", k)
+    assert scn.get("controllers.dnn_ism.k") == k.tolist()
+    scn.set("controllers.dnn_ism.dnn.allow_sigmoid_poles", np.bool_(True))
+    assert scn.get("controllers.dnn_ism.dnn.allow_sigmoid_poles") is True
+    # An array is bounded by its size before it is copied, naming the field.
+    with pytest.raises(nt.ConfigError) as e:
+        scn.set("controllers.dnn_ism.k", np.zeros(10_000_000))
+    assert e.value.field == "controllers.dnn_ism.k"
+    # A string array is not a number: refused as before.
+    with pytest.raises((TypeError, nt.ConfigError)):
+        scn.set("initial_pose.x", np.array(["a"]))

@@ -22,7 +22,7 @@ SERIES_COLUMNS: Tuple[str, ...]
 SWEEP_METRICS: Tuple[str, ...]
 
 _Path = Union[str, "os.PathLike[str]"]
-_Value = Union[bool, int, float, str, Sequence[Any], Mapping[str, Any]]
+_Value = Union[bool, int, float, str, Sequence[Any], Mapping[str, Any], np.generic, npt.NDArray[Any]]
 
 def presets() -> List[str]:
     """The names of the embedded presets."""
@@ -62,6 +62,7 @@ class Scenario:
         """Set one field by its dotted path (``"disturbance.d2.offset"``, ``"reference.sines.0.amp"``),
         then validate the whole scenario as the CLI does (same rules and messages). Raises
         ConfigError (with ``.field`` and ``.rule``) and leaves the scenario unchanged on error.
+        NumPy bools, integers, floats and arrays of them are taken as their Python values.
 
         Bounded: the path at most 256 bytes and 16 components; the value at most 32 lists/dicts
         deep (a list that contains itself is refused) and no larger than a 1 MiB scenario file
