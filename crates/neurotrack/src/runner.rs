@@ -657,15 +657,16 @@ fn simulate_into<C: Controller + Reporting>(
                 break;
             }
         };
+        let e_norm = rec.e.norm();
         if k == 0 {
-            e_bound = neurotrack_core::divergence_bound(bbox, rec.e.norm());
+            e_bound = neurotrack_core::divergence_bound(bbox, e_norm);
             sim.set_divergence_bound(e_bound);
         }
         let (lateral, heading) =
             neurotrack_core::error::path_errors_lanes(&rec.pose.into(), &rec.r, rec.r.theta_d);
-        acc.push_errors(rec.t, rec.e.norm(), lateral, heading);
+        acc.push_errors(rec.t, e_norm, lateral, heading);
         if req.is_active() {
-            req.push_errors(rec.t, rec.e.norm(), lateral, e_bound);
+            req.push_errors(rec.t, e_norm, lateral, e_bound);
             if let Some(b) = bound {
                 req.push_barrier(rec.t, rec.diag.barrier, b);
             }

@@ -787,6 +787,8 @@ impl LaneRunner {
             [MetricsAccumulator::new(self.window_start).with_control_period(period); MAX_LANES];
         let has_barrier = sim.controller().barrier().is_some();
         let mut req = [RequirementsAccumulator::new(self.requirements, has_barrier); MAX_LANES];
+        let active = req[0].is_active();
+        let mut bounds = [f64::INFINITY; MAX_LANES];
         let lanes = |bits: u64| (0..T::LANES).filter(move |i| bits & (1 << i) != 0);
         for k in 0..=n {
             if sim.live() == 0 {
@@ -801,13 +803,13 @@ impl LaneRunner {
                     bound[i] = divergence_bound(self.bbox_diagonal, e_norm.lane(i));
                 }
                 sim.set_divergence_bounds(bound);
+                bounds = bound;
             }
             let (lateral, heading) = path_errors_lanes(&rec.pose, &rec.r, rec.theta_d);
             for i in lanes(ok) {
                 acc[i].push_errors(rec.t, e_norm.lane(i), lateral.lane(i), heading.lane(i));
             }
-            if req[0].is_active() {
-                let bounds = *sim.divergence_bounds();
+            if active {
                 let barrier = sim.controller().barrier();
                 for i in lanes(ok) {
                     let r = &mut req[i];
