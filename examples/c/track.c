@@ -12,7 +12,6 @@
 
 #include "neurotrack.h"
 
-#define NT_PI 3.14159265358979323846
 
 static int fail(const char *what, nt_status s) {
     char msg[512];
@@ -40,13 +39,6 @@ static void rk4(double q[3], nt_command u, double h) {
     for (int i = 0; i < 3; i++) q[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
 }
 
-/* theta_d kept continuous: the tangent angle (in (-pi, pi]) unwrapped against the last one. */
-static double unwrap(double angle, double last) {
-    double d = angle - last;
-    d -= 2.0 * NT_PI * floor((d + NT_PI) / (2.0 * NT_PI));
-    return last + d;
-}
-
 static int track(const nt_scenario *scn, const char *controller, double *rms_out) {
     const double dt = 1e-3;
     const int steps = 20000;
@@ -56,21 +48,20 @@ static int track(const nt_scenario *scn, const char *controller, double *rms_out
     nt_pose p0;
     nt_scenario_initial_pose(scn, &p0);
     double q[3] = {p0.x, p0.y, p0.theta};
-    double theta_d = NAN, sum_sq = 0.0;
+    double sum_sq = 0.0;
     int n = 0;
     for (int k = 0; k <= steps; k++) {
         double t = k * dt;
         nt_reference r;
+        /* theta_d NaN: the reference's own continuous heading (eq. (3)). */
         s = nt_scenario_reference(scn, t, NAN, &r);
         if (s != NT_STATUS_OK) return fail("nt_scenario_reference", s);
-        theta_d = isnan(theta_d) ? r.theta_d : unwrap(r.theta_d, theta_d);
-        r.theta_d = theta_d;
         nt_pose pose = {q[0], q[1], q[2]};
         nt_command u;
         s = nt_control_loop_update(lp, t, pose, r, &u);
         if (s != NT_STATUS_OK) return fail("nt_control_loop_update", s);
         if (t >= 10.0) {
-            double ex = r.x_d - q[0], ey = r.y_d - q[1], eth = theta_d - q[2];
+            double ex = r.x_d - q[0], ey = r.y_d - q[1], eth = r.theta_d - q[2];
             sum_sq += ex * ex + ey * ey + eth * eth;
             n++;
         }

@@ -118,8 +118,9 @@ enum nt_status nt_scenario_preset(const char *name, struct nt_scenario **out);
 // `scn` is NULL or a handle from `nt_scenario_*` not yet freed.
 void nt_scenario_free(struct nt_scenario *scn);
 
-// The reference sample of `scn` at `t` (s), with heading `theta_d`, or the reference's tangent
-// angle at `t` (in `(-pi, pi]`) when `theta_d` is NaN. Thread-safe for concurrent readers.
+// The reference sample of `scn` at `t` (s), with heading `theta_d`, or, when `theta_d` is NaN,
+// the continuous heading of eq. (3) that the simulator integrates (the tangent angle at `t`
+// followed from `t = 0`, not wrapped). Thread-safe for concurrent readers.
 //
 // # Safety
 // `scn` is a live handle; `out` points to a writable `NtReference`.

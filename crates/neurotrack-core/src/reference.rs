@@ -257,6 +257,68 @@ pub fn scan_velocities<P: Path + ?Sized>(
     (vmin, tmin, vmax, wmax)
 }
 
+/// The most tangent-angle evaluations [`continuous_theta_d`] makes before it gives up.
+pub const MAX_HEADING_EVALS: usize = 100_000_000;
+
+/// `theta_d(t) = theta_d(0) + int_0^t omega_d` (eq. (3)), the continuous heading the simulator
+/// integrates, evaluated without integrating: the tangent angle at `t` ([`CurvePoint::tangent_angle`])
+/// on the branch reached by following it from `theta_d(0)` ([`Path::theta_d0`]).
+///
+/// The tangent is followed in steps of at most 0.1 s, each halved (down to 1e-9 s) until it turns
+/// the tangent by less than `pi/8` and `|omega_d| h < pi/8` holds at its start, so no turn of
+/// `2 pi` can hide between two samples of a smooth curve; the result is the wrapped tangent angle
+/// at `t` plus a whole number of turns (exact to the rounding of `atan2`, where the integral
+/// would carry the integrator's error). `t < 0` follows the curve backwards. `None` when
+/// [`MAX_HEADING_EVALS`] evaluations do not reach `t` or a value is not finite (a curve whose
+/// velocity vanishes, which Assumption 2 excludes).
+pub fn continuous_theta_d<P: Path + ?Sized>(path: &P, t: f64) -> Option<f64> {
+    const H_MAX: f64 = 0.1;
+    const H_MIN: f64 = 1e-9;
+    const TURN: f64 = core::f64::consts::PI / 8.0;
+    if !t.is_finite() {
+        return None;
+    }
+    let dir = if t < 0.0 { -1.0 } else { 1.0 };
+    let mut s = 0.0f64;
+    let start = path.eval(0.0);
+    let mut angle = start.tangent_angle();
+    let mut omega = start.omega_d();
+    let mut h = H_MAX;
+    let mut evals = 1usize;
+    while dir * (t - s) > 0.0 {
+        if evals >= MAX_HEADING_EVALS || !angle.is_finite() {
+            return None;
+        }
+        let step = h.min(dir * (t - s));
+        if omega.abs() * step > TURN && h > H_MIN {
+            h = (h * 0.5).max(H_MIN);
+            continue;
+        }
+        let s_next = if step == dir * (t - s) {
+            t
+        } else {
+            s + dir * step
+        };
+        let c = path.eval(s_next);
+        evals += 1;
+        let turn = crate::math::wrap_angle(c.tangent_angle() - crate::math::wrap_angle(angle));
+        if turn.abs() > TURN && h > H_MIN {
+            h = (h * 0.5).max(H_MIN);
+            continue;
+        }
+        angle += turn;
+        omega = c.omega_d();
+        s = s_next;
+        if turn.abs() < TURN / 4.0 {
+            h = (h * 2.0).min(H_MAX);
+        }
+    }
+    // The tangent angle at `t` itself (bit for bit the wrapped one, on the branch reached).
+    let at_t = path.eval(t).tangent_angle();
+    let k = libm::round((angle - at_t) / core::f64::consts::TAU);
+    Some(at_t + k * core::f64::consts::TAU).filter(|a| a.is_finite())
+}
+
 /// Sample a reference at `t` given the integrated `theta_d` (eq. (3)).
 #[inline]
 pub fn sample<P: Path + ?Sized>(path: &P, t: f64, theta_d: f64) -> RefSample {

@@ -8,7 +8,7 @@ use crate::scenario::Scenario;
 use neurotrack_core::controllers::{
     ApproxLin, Controller, Diagnostics, DnnIsm, Fosm, Kanayama, Maghenem, Rpp, SuperTwisting,
 };
-use neurotrack_core::reference::{sample, Path as _, RefSample};
+use neurotrack_core::reference::{sample, RefSample};
 use neurotrack_core::{ControlLoop, Input, LoopConfig, LoopError, Pose};
 
 /// The most RK4 sub-steps one update may take, `ceil(max_dt / max_substep)` (the default
@@ -201,10 +201,19 @@ pub fn loop_config(scn: &Scenario, dt: f64) -> LoopConfig {
     }
 }
 
-/// The reference sample of a scenario at `t` with the given `theta_d` (default: the tangent
-/// angle at `t`, in `(-pi, pi]`).
+/// The reference sample of a scenario at `t` with the given `theta_d` (default: the continuous
+/// heading of eq. (3) that the simulator integrates,
+/// [`neurotrack_core::reference::continuous_theta_d`]).
 pub fn reference_sample(scn: &Scenario, t: f64, theta_d: Option<f64>) -> Result<RefSample> {
     let path = scn.path()?;
-    let th = theta_d.unwrap_or_else(|| path.eval(t).tangent_angle());
+    let th = match theta_d {
+        Some(th) => th,
+        None => neurotrack_core::reference::continuous_theta_d(&path, t).ok_or_else(|| {
+            Error::config(
+                "t",
+                format!("the reference heading cannot be followed to t = {t} (t must be finite and the reference's velocity must not vanish)"),
+            )
+        })?,
+    };
     Ok(sample(&path, t, th))
 }
