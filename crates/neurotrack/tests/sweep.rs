@@ -375,6 +375,34 @@ fn scenario_file_relative_to_the_sweep_file() {
 }
 
 #[test]
+fn an_inline_base_scenario_runs_as_the_same_scenario_in_a_file() {
+    let scn = "base = \"paper\"\nduration = 0.5\n[initial_pose]\nx = 1.02\ny = 0.0\ntheta = 1.5\n";
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("scn.toml"), scn).unwrap();
+    let tail = "controllers = [\"c30\"]\n[grid]\n\"initial_pose.y\" = [0.0, 0.01]\n";
+    let from_file = SweepSpec::from_toml_str(
+        &format!("name = \"f\"\nscenario = \"scn.toml\"\n{tail}"),
+        dir.path(),
+    )
+    .unwrap();
+    let inline = spec(&format!(
+        "name = \"f\"\n{tail}[base_scenario]\n{}",
+        scn.replace("[initial_pose]", "[base_scenario.initial_pose]")
+    ));
+    let (a, b) = (run(&from_file, 1, None), run(&inline, 1, None));
+    assert_eq!(a.rows.len(), 2);
+    for (x, y) in a.rows.iter().zip(&b.rows) {
+        assert_eq!(
+            x.metric("rms_e").map(f64::to_bits),
+            y.metric("rms_e").map(f64::to_bits)
+        );
+    }
+    // Exactly one base: a preset and an inline table together are refused.
+    let both = format!("name = \"f\"\nbase = \"paper\"\n{tail}[base_scenario]\nbase = \"paper\"\n");
+    assert_eq!(config_field(&both), "base/scenario");
+}
+
+#[test]
 fn bad_sweep_files_are_configuration_errors() {
     let head = "name = \"bad\"\nbase = \"paper\"\ncontrollers = [\"c30\"]\n";
     let grid = "[grid]\n\"initial_pose.x\" = [1.0]\n";

@@ -32,6 +32,9 @@ pub struct FalsifyFile {
     /// Base scenario: a scenario file, relative to the falsify file (exclusive with `base`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scenario: Option<String>,
+    /// Base scenario written out, a `[base_scenario]` table (as in a sweep file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_scenario: Option<toml::Table>,
     /// The controllers searched, each with its own budget, in output order.
     pub controllers: Vec<String>,
     /// Override of the scenario's duration, s.
@@ -178,6 +181,7 @@ impl FalsifySpec {
             description: file.description.clone(),
             base: file.base.clone(),
             scenario: file.scenario.clone(),
+            base_scenario: file.base_scenario.clone(),
             controllers: file.controllers.clone(),
             duration: file.duration,
             robot: file.robot.clone(),

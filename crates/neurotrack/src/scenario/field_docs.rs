@@ -430,10 +430,16 @@ pub const FIELD_DOCS: &[(&str, &str)] = &[
     ),
 ];
 
-/// The documentation line of a dotted path (`disturbance.d1.sines.freq`), if any. Exact
-/// entries win over entries with `*` segments.
+/// The documentation line (unit and rule) of a dotted path (`disturbance.d1.sines.freq`; the
+/// numeric components that index arrays, as in `disturbance.d1.sines.0.freq`, are skipped), if
+/// any. Exact entries win over entries with `*` segments.
 pub fn field_doc(path: &str) -> Option<&'static str> {
-    let segs: Vec<&str> = path.split('.').collect();
+    let segs: Vec<&str> = path
+        .split('.')
+        .filter(|s| s.parse::<usize>().is_err())
+        .collect();
+    let path = segs.join(".");
+    let path = path.as_str();
     let matches = |pattern: &str| {
         let p: Vec<&str> = pattern.split('.').collect();
         p.len() == segs.len() && p.iter().zip(&segs).all(|(a, b)| *a == "*" || a == b)

@@ -19,6 +19,7 @@ pub use crate::controllers::dnn_ism::{
     initial_weights, CMappingCfg, DnnCfg, DnnIsmCfg, EHat0Cfg, EHat0Named, ReadingCfg, SigmoidCfg,
     SwitchCfg, WeightsCfg,
 };
+pub use field_docs::field_doc;
 pub use presets::{preset_text, PRESETS};
 pub use robots::{robot_preset, RobotPreset, ROBOTS};
 pub use rules::{Checked, ScalarOrMatrix};

@@ -204,9 +204,11 @@ fn user_outcomes(built: &[Built], u: &SweepUser, progress: &dyn Progress) -> Res
                     label: u.label.clone(),
                     source,
                 })?;
+                // The run's own steps are not the sweep's units: only its cancellation passes.
+                let cancel = CancelOnly(progress);
                 let opts = RunOptions {
                     keep_series: false,
-                    progress,
+                    progress: &cancel,
                 };
                 crate::runner::simulate(scn, id, crate::controllers::UserLaw(ctl), opts)
             }));

@@ -20,12 +20,18 @@ pub struct SweepFile {
     /// One-line description.
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub description: String,
-    /// Base scenario: a preset name (exclusive with `scenario`).
+    /// Base scenario: a preset name (exclusive with `scenario` and `base_scenario`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub base: Option<String>,
-    /// Base scenario: a scenario file, relative to the sweep file (exclusive with `base`).
+    /// Base scenario: a scenario file, relative to the sweep file (exclusive with `base` and
+    /// `base_scenario`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scenario: Option<String>,
+    /// Base scenario: a scenario written out in the sweep file, a `[base_scenario]` table with the
+    /// keys of a scenario file (`base = "preset"` among them; exclusive with `base` and
+    /// `scenario`). Python's `SweepSpec.grid` and `SweepSpec.monte_carlo` write it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_scenario: Option<toml::Table>,
     /// Controllers run on every sample, in output order.
     pub controllers: Vec<String>,
     /// Override of the scenario's duration, s.
@@ -152,9 +158,13 @@ impl SweepSpec {
                     .map_err(|m| cfg_err(format!("{section}.\"{}\"", short_path(path)), m))?;
             }
         }
-        let (text, what): (String, String) = match (&file.base, &file.scenario) {
-            (Some(b), None) => (crate::scenario::preset_text(b)?.to_string(), b.clone()),
-            (None, Some(s)) => {
+        let (text, what): (String, String) = match (&file.base, &file.scenario, &file.base_scenario) {
+            (Some(b), None, None) => (crate::scenario::preset_text(b)?.to_string(), b.clone()),
+            (None, None, Some(t)) => (
+                toml::to_string(t).map_err(|e| cfg_err("base_scenario", e.to_string()))?,
+                "base_scenario".to_string(),
+            ),
+            (None, Some(s), None) => {
                 let p = base_dir.join(s);
                 let t = crate::limits::read_input_text(
                     &p,
@@ -166,7 +176,7 @@ impl SweepSpec {
             _ => {
                 return Err(cfg_err(
                     "base/scenario",
-                    "give exactly one of `base` (a preset) or `scenario` (a file)",
+                    "give exactly one of `base` (a preset), `scenario` (a file) or `[base_scenario]` (a scenario table)",
                 ))
             }
         };
