@@ -777,3 +777,45 @@ pub fn reference_sample(scn: &Scenario, t: f64, theta_d: Option<f64>) -> Result<
 pub fn theta_d0(scn: &Scenario) -> Result<f64, Error> {
     Ok(scn.path()?.theta_d0())
 }
+
+/// `s` with the five HTML special characters escaped.
+pub fn html_escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// A scenario as an HTML table for Jupyter: one row per top-level field, its value (a table
+/// as its inline TOML, cut at 120 characters) and its documentation line.
+pub fn scenario_html(scn: &Scenario) -> String {
+    const CUT: usize = 120;
+    let table: toml::Table = toml::from_str(&scn.to_toml()).unwrap_or_default();
+    let mut rows = String::new();
+    for (key, value) in &table {
+        let mut text = value.to_string();
+        if text.chars().count() > CUT {
+            text = text.chars().take(CUT).collect::<String>() + " ...";
+        }
+        let doc = neurotrack::scenario::field_doc(key).unwrap_or("");
+        rows.push_str(&format!(
+            "<tr><td><code>{}</code></td><td><code>{}</code></td><td>{}</td></tr>",
+            html_escape(key),
+            html_escape(&text),
+            html_escape(doc)
+        ));
+    }
+    format!(
+        "<div><b>Scenario</b> <code>{}</code>: {}<table><thead><tr><th>field</th><th>value</th><th>unit and rule</th></tr></thead><tbody>{rows}</tbody></table></div>",
+        html_escape(&scn.name),
+        html_escape(&scn.description)
+    )
+}

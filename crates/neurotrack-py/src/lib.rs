@@ -29,10 +29,25 @@ fn exc<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
     py.import("neurotrack._errors")?.getattr(name)
 }
 
+/// Each message through Python's `warnings.warn` with the category
+/// `neurotrack.NeurotrackWarning` (a filter that turns warnings into errors raises here).
+fn warn_all(py: Python<'_>, messages: &[String]) -> PyResult<()> {
+    if messages.is_empty() {
+        return Ok(());
+    }
+    let category = exc(py, "NeurotrackWarning")?;
+    for m in messages {
+        let m = std::ffi::CString::new(m.replace('\0', " ")).unwrap_or_default();
+        PyErr::warn(py, &category, &m, 2)?;
+    }
+    Ok(())
+}
+
 /// A library error as the package's exception, with its fields as attributes; the error's
 /// sources are joined into the message as the CLI prints them (`e.to_string()` already does).
 fn lib_err(py: Python<'_>, e: Error) -> PyErr {
-    let msg = e.to_string();
+    // In Python's terms: the CLI's flag is the functions' keyword argument.
+    let msg = e.to_string().replace("pass --force", "pass force=True");
     let made =
         match &e {
             Error::Config { field, rule } => {
@@ -375,9 +390,33 @@ impl PyScenario {
             .map_err(|e| lib_err(py, e))
     }
 
-    /// The complete scenario as TOML text (as `neurotrack presets --show` prints it).
-    fn to_toml(&self) -> String {
-        bridge::to_toml(&self.inner)
+    /// The complete scenario as TOML text. `comments=True` puts a `# path: unit; rule` line
+    /// before every documented field (as `neurotrack presets --show` prints it); the text parses
+    /// back to the same scenario either way.
+    #[pyo3(signature = (comments=false))]
+    fn to_toml(&self, comments: bool) -> String {
+        if comments {
+            self.inner.to_toml_documented()
+        } else {
+            bridge::to_toml(&self.inner)
+        }
+    }
+
+    /// One field by its dotted path (as `get` takes it): `{"path", "value", "doc"}`, with `doc`
+    /// the field's unit and rule as the CLI documents them (`neurotrack presets --show`), or None
+    /// for a field without a documentation line. ConfigError for an unknown path.
+    fn describe<'py>(&self, py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyDict>> {
+        let value = self.get(py, path)?;
+        let d = PyDict::new(py);
+        d.set_item("path", path)?;
+        d.set_item("value", value)?;
+        d.set_item("doc", neurotrack::scenario::field_doc(path))?;
+        Ok(d)
+    }
+
+    /// An HTML table of the scenario's top-level fields and their documentation (Jupyter).
+    fn _repr_html_(&self) -> String {
+        bridge::scenario_html(&self.inner)
     }
 
     /// The value of one field by its dotted path (as `set` takes it; numeric components index
@@ -481,8 +520,9 @@ impl PyScenario {
     }
 
     /// The reference sample `(x_d, y_d, theta_d, v_d, omega_d)` at `t`, for
-    /// `ControlLoop.update`; `theta_d` defaults to the tangent angle at `t` in (-pi, pi], which
-    /// the loop takes modulo 2 pi (the representative nearest its previous update's).
+    /// `ControlLoop.update`; `theta_d` defaults to the continuous heading of eq. (3) that the
+    /// simulator integrates (the tangent angle followed from t = 0, not wrapped). The loop takes
+    /// any representative modulo 2 pi (the one nearest its previous update's).
     #[pyo3(signature = (t, theta_d=None))]
     fn reference(
         &self,
@@ -499,26 +539,32 @@ impl PyScenario {
         bridge::theta_d0(&self.inner).map_err(|e| lib_err(py, e))
     }
 
+    /// The scenario's name (reported in every output).
     #[getter]
     fn name(&self) -> String {
         self.inner.name.clone()
     }
+    /// Its one-line description.
     #[getter]
     fn description(&self) -> String {
         self.inner.description.clone()
     }
+    /// The horizon T, s.
     #[getter]
     fn duration(&self) -> f64 {
         self.inner.duration
     }
+    /// The integration step and control period, s.
     #[getter]
     fn dt(&self) -> f64 {
         self.inner.dt
     }
+    /// The start of the metrics window [t_w, T], s.
     #[getter]
     fn window_start(&self) -> f64 {
         self.inner.window_start
     }
+    /// The controller run when none is named.
     #[getter]
     fn controller(&self) -> String {
         self.inner.controller.as_str().to_string()
@@ -798,6 +844,8 @@ struct PySweepSpec {
 
 #[pymethods]
 impl PySweepSpec {
+    /// A sweep from TOML text, checked as `neurotrack sweep --config` checks a file; a relative
+    /// `scenario` path is resolved against `base_dir` (default: the current directory).
     #[staticmethod]
     #[pyo3(signature = (text, base_dir=None))]
     fn from_toml(py: Python<'_>, text: String, base_dir: Option<PathBuf>) -> PyResult<Self> {
@@ -812,6 +860,7 @@ impl PySweepSpec {
         })
     }
 
+    /// A sweep file, as `neurotrack sweep --config` reads it (its `scenario` relative to it).
     #[staticmethod]
     fn from_file(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         let (inner, text) = py
@@ -825,14 +874,96 @@ impl PySweepSpec {
         })
     }
 
+    /// A grid sweep of `scenario`: `params` maps dotted paths to lists of values (the cartesian
+    /// product is run), as a sweep file's `[grid]`. `controllers` default to the scenario's own;
+    /// `name` (default "grid") names the outputs; `duration` overrides the horizon;
+    /// `requirements` replaces the scenario's `[requirements]`. Checked as a sweep file is (the
+    /// same rules and messages, before any run); the spec holds the scenario (`text` is a
+    /// complete sweep file with a `[base_scenario]` table), so it pickles and can be saved.
+    #[staticmethod]
+    #[pyo3(signature = (scenario, params, controllers=None, name=None, duration=None, requirements=None))]
+    fn grid(
+        py: Python<'_>,
+        scenario: PyRef<'_, PyScenario>,
+        params: &Bound<'_, PyAny>,
+        controllers: Option<Vec<String>>,
+        name: Option<String>,
+        duration: Option<f64>,
+        requirements: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let mut budget = bridge::MAX_VALUE_UNITS;
+        let grid = to_toml(params, "grid", &mut budget)?;
+        check_table_of(py, &grid, "grid", "a list of values", |v| v.is_array())?;
+        let file = SpecParts {
+            scenario: &scenario.inner,
+            controllers,
+            name: name.unwrap_or_else(|| "grid".into()),
+            duration,
+            requirements,
+        };
+        Self::from_parts(py, file, "grid", grid, &mut budget)
+    }
+
+    /// A Monte-Carlo sweep of `scenario`: `samples` draws (seeded by `seed`) of `params`, which
+    /// maps dotted paths to distributions (`{"uniform": [lo, hi]}`, `{"normal": [mean, std]}`,
+    /// `{"choice": [v, ...]}`), as a sweep file's `[monte_carlo]`. The other arguments as in
+    /// `grid` (`name` default "monte-carlo").
+    #[staticmethod]
+    #[pyo3(signature = (scenario, params, samples, seed=0, controllers=None, name=None, duration=None, requirements=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn monte_carlo(
+        py: Python<'_>,
+        scenario: PyRef<'_, PyScenario>,
+        params: &Bound<'_, PyAny>,
+        samples: u64,
+        seed: u64,
+        controllers: Option<Vec<String>>,
+        name: Option<String>,
+        duration: Option<f64>,
+        requirements: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let mut budget = bridge::MAX_VALUE_UNITS;
+        let params = to_toml(params, "monte_carlo.params", &mut budget)?;
+        check_table_of(
+            py,
+            &params,
+            "monte_carlo.params",
+            "a distribution: {\"uniform\": [lo, hi]}, {\"normal\": [mean, std]} or {\"choice\": [v, ...]}",
+            |v| v.is_table(),
+        )?;
+        let samples = i64::try_from(samples).map_err(|_| {
+            lib_err(
+                py,
+                Error::config("monte_carlo.samples", "must fit in 63 bits"),
+            )
+        })?;
+        let seed = i64::try_from(seed)
+            .map_err(|_| lib_err(py, Error::config("monte_carlo.seed", "must fit in 63 bits")))?;
+        let mut mc = toml::Table::new();
+        mc.insert("samples".into(), toml::Value::Integer(samples));
+        mc.insert("seed".into(), toml::Value::Integer(seed));
+        mc.insert("params".into(), params);
+        let file = SpecParts {
+            scenario: &scenario.inner,
+            controllers,
+            name: name.unwrap_or_else(|| "monte-carlo".into()),
+            duration,
+            requirements,
+        };
+        Self::from_parts(py, file, "monte_carlo", toml::Value::Table(mc), &mut budget)
+    }
+
+    /// The sweep's name (the outputs' folder name under out/).
     #[getter]
     fn name(&self) -> String {
         self.inner.name().to_string()
     }
+    /// `"grid"` or `"monte_carlo"`.
     #[getter]
     fn kind(&self) -> &'static str {
         self.inner.kind()
     }
+    /// The controllers run on every sample, in output order.
     #[getter]
     fn controllers(&self) -> Vec<String> {
         self.inner
@@ -841,18 +972,22 @@ impl PySweepSpec {
             .map(|k| k.as_str().to_string())
             .collect()
     }
+    /// The parameter paths, sorted (the runs.csv columns).
     #[getter]
     fn params(&self) -> Vec<String> {
         self.inner.params.clone()
     }
+    /// The number of samples (runs per controller).
     #[getter]
     fn n_samples(&self) -> usize {
         self.inner.n_samples()
     }
+    /// The sweep file's TOML text (complete: it pickles as this text).
     #[getter]
     fn text(&self) -> String {
         self.text.clone()
     }
+    /// The folder against which a relative `scenario` path is resolved.
     #[getter]
     fn base_dir(&self) -> PathBuf {
         self.base_dir.clone()
@@ -869,8 +1004,84 @@ impl PySweepSpec {
             self.inner.name(),
             self.inner.kind(),
             self.inner.n_samples(),
-            self.inner.controllers()
+            self.inner
+                .controllers()
+                .iter()
+                .map(|k| k.as_str())
+                .collect::<Vec<_>>()
         )
+    }
+}
+
+/// `value` is a table (a dict of dotted paths) whose every value passes `ok`, else a
+/// ConfigError naming `section` (or the path) and `what` each value must be.
+fn check_table_of(
+    py: Python<'_>,
+    value: &toml::Value,
+    section: &str,
+    what: &str,
+    ok: impl Fn(&toml::Value) -> bool,
+) -> PyResult<()> {
+    let Some(t) = value.as_table() else {
+        return Err(lib_err(
+            py,
+            Error::config(section, format!("must be a dict {{path: {what}}}")),
+        ));
+    };
+    match t.iter().find(|(_, v)| !ok(v)) {
+        Some((k, _)) => Err(lib_err(
+            py,
+            Error::config(format!("{section}.\"{k}\""), format!("must be {what}")),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// What `SweepSpec.grid` and `SweepSpec.monte_carlo` share.
+struct SpecParts<'a, 'py> {
+    scenario: &'a neurotrack::Scenario,
+    controllers: Option<Vec<String>>,
+    name: String,
+    duration: Option<f64>,
+    requirements: Option<&'a Bound<'py, PyAny>>,
+}
+
+impl PySweepSpec {
+    /// The sweep file of `parts` with the design table `key = design`, loaded as `from_toml`
+    /// loads a text (relative to the current directory, which nothing in it refers to).
+    fn from_parts(
+        py: Python<'_>,
+        parts: SpecParts<'_, '_>,
+        key: &str,
+        design: toml::Value,
+        budget: &mut usize,
+    ) -> PyResult<Self> {
+        let mut file = toml::Table::new();
+        file.insert("name".into(), toml::Value::String(parts.name));
+        let controllers = parts
+            .controllers
+            .unwrap_or_else(|| vec![parts.scenario.controller.as_str().to_string()]);
+        file.insert(
+            "controllers".into(),
+            toml::Value::Array(controllers.into_iter().map(toml::Value::String).collect()),
+        );
+        if let Some(d) = parts.duration {
+            file.insert("duration".into(), toml::Value::Float(d));
+        }
+        if let Some(r) = parts.requirements {
+            file.insert("requirements".into(), to_toml(r, "requirements", budget)?);
+        }
+        let base: toml::Table = toml::from_str(&parts.scenario.to_toml())
+            .map_err(|e| lib_err(py, Error::parse("scenario", e)))?;
+        file.insert("base_scenario".into(), toml::Value::Table(base));
+        file.insert(key.into(), design);
+        let text = toml::to_string(&file).map_err(|e| {
+            lib_err(
+                py,
+                Error::config(key, format!("cannot be written as TOML: {e}")),
+            )
+        })?;
+        Self::from_toml(py, text, None)
     }
 }
 
@@ -886,8 +1097,91 @@ fn absolute_dir(py: Python<'_>, dir: PathBuf) -> PyResult<PathBuf> {
 }
 
 /// The columns of a sweep's runs and its summaries.
+/// A sweep's progress reported to a Python callable `callback(done, total)` (runs of the
+/// sweep): called at the start, at most every 100 ms from whichever worker thread finishes runs
+/// (with the GIL), and once at the end. Cancellation is the inner progress's (Ctrl-C), or the
+/// callback's first exception, which stops the sweep and is raised by `sweep`.
+struct CallbackProgress<'a> {
+    inner: &'a dyn Progress,
+    callback: &'a Py<PyAny>,
+    error: &'a Mutex<Option<PyErr>>,
+    total: std::sync::atomic::AtomicU64,
+    done: std::sync::atomic::AtomicU64,
+    started: AtomicBool,
+    failed: AtomicBool,
+    last: Mutex<Option<std::time::Instant>>,
+}
+
+impl<'a> CallbackProgress<'a> {
+    fn new(
+        inner: &'a dyn Progress,
+        callback: &'a Py<PyAny>,
+        error: &'a Mutex<Option<PyErr>>,
+    ) -> Self {
+        Self {
+            inner,
+            callback,
+            error,
+            total: Default::default(),
+            done: Default::default(),
+            started: AtomicBool::new(false),
+            failed: AtomicBool::new(false),
+            last: Mutex::new(None),
+        }
+    }
+
+    /// Call the callback with the counts now (unless it has raised before).
+    fn call(&self) {
+        if self.failed.load(Ordering::Relaxed) {
+            return;
+        }
+        let (done, total) = (
+            self.done.load(Ordering::Relaxed),
+            self.total.load(Ordering::Relaxed),
+        );
+        let raised = Python::attach(|py| self.callback.bind(py).call1((done, total)).err());
+        if let Some(e) = raised {
+            self.failed.store(true, Ordering::Relaxed);
+            let mut g = self.error.lock().unwrap_or_else(|p| p.into_inner());
+            g.get_or_insert(e);
+        }
+    }
+}
+
+impl Progress for CallbackProgress<'_> {
+    fn start(&self, total: u64, _label: &str) {
+        // The sweep's own start; a run inside it would not count its steps here.
+        if !self.started.swap(true, Ordering::Relaxed) {
+            self.total.store(total, Ordering::Relaxed);
+            self.call();
+        }
+    }
+    fn inc(&self, n: u64) {
+        self.done.fetch_add(n, Ordering::Relaxed);
+        let due = {
+            let mut last = self.last.lock().unwrap_or_else(|p| p.into_inner());
+            let now = std::time::Instant::now();
+            let due = last.is_none_or(|t| now.duration_since(t).as_millis() >= 100);
+            if due {
+                *last = Some(now);
+            }
+            due
+        };
+        if due {
+            self.call();
+        }
+    }
+    fn finish(&self) {
+        self.call();
+    }
+    fn cancelled(&self) -> bool {
+        self.failed.load(Ordering::Relaxed) || self.inner.cancelled()
+    }
+}
+
 #[pyfunction]
-#[pyo3(signature = (spec, jobs=None, shard=None, lanes=4, lane_math="exact", controllers=None))]
+#[pyo3(signature = (spec, jobs=None, shard=None, lanes=4, lane_math="exact", controllers=None, progress=None))]
+#[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
     py: Python<'py>,
     spec: PyRef<'py, PySweepSpec>,
@@ -896,7 +1190,16 @@ fn sweep<'py>(
     lanes: u64,
     lane_math: &str,
     controllers: Option<&Bound<'py, PyDict>>,
+    progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    if let Some(cb) = progress {
+        if !cb.is_callable() {
+            return Err(PyTypeError::new_err(
+                "progress must be a callable(done, total), or None",
+            ));
+        }
+    }
+    let callback = progress.map(|cb| cb.clone().unbind());
     // Python controllers: label -> factory(scenario) -> object, one per run; their first
     // exception is raised after the sweep; they run serially (the GIL).
     let shared: SharedError = Default::default();
@@ -965,9 +1268,23 @@ fn sweep<'py>(
         other => other,
     };
     let jobs = if users.is_empty() { jobs } else { Some(1) };
-    let outcome = detach_cancellable(py, |progress| {
-        bridge::sweep(spec_ref, jobs, shard, lanes, lane_math, &users, progress)
+    let callback_error: Mutex<Option<PyErr>> = Mutex::new(None);
+    let outcome = detach_cancellable(py, |progress| match &callback {
+        None => bridge::sweep(spec_ref, jobs, shard, lanes, lane_math, &users, progress),
+        Some(cb) => {
+            let report = CallbackProgress::new(progress, cb, &callback_error);
+            bridge::sweep(spec_ref, jobs, shard, lanes, lane_math, &users, &report)
+        }
     });
+    if let Some(e) = callback_error
+        .into_inner()
+        .unwrap_or_else(|p| p.into_inner())
+    {
+        let _ = e
+            .value(py)
+            .call_method1("add_note", ("raised by the sweep's progress callback",));
+        return Err(e);
+    }
     let kept = shared.lock().unwrap_or_else(|p| p.into_inner()).take();
     if let Some((label, t, e)) = kept {
         let note = format!("raised by the controller `{label}` at t = {t} s (in a sweep)");
@@ -1232,6 +1549,7 @@ impl PyControlLoop {
         let (inner, kind, warnings) = bridge::control_loop(scn, controller.as_deref(), dt, cfg)
             .map_err(|e| lib_err(py, e))?;
         let controller = kind.as_str().to_string();
+        warn_all(py, &warnings)?;
         Ok(Self {
             inner,
             controller,
@@ -1275,21 +1593,25 @@ impl PyControlLoop {
         self.inner.resume_at(t)
     }
 
+    /// The time of the last accepted update, s (None before the first).
     #[getter]
     fn last_time(&self) -> Option<f64> {
         self.inner.last_time()
     }
 
+    /// The last command `(v, omega)` (None before the first update).
     #[getter]
     fn last_input(&self) -> Option<(f64, f64)> {
         self.inner.last_input().map(|u| (u.v, u.omega))
     }
 
+    /// The controller's name.
     #[getter]
     fn controller(&self) -> String {
         self.controller.clone()
     }
 
+    /// The configuration warnings (also raised as NeurotrackWarning at construction).
     #[getter]
     fn warnings(&self) -> Vec<String> {
         self.warnings.clone()

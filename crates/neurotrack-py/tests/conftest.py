@@ -21,3 +21,9 @@ def cli() -> pathlib.Path:
 def run_cli(cli: pathlib.Path, *args: str, cwd=None) -> subprocess.CompletedProcess:
     """Run the CLI, capturing its output as text."""
     return subprocess.run([str(cli), *args], capture_output=True, text=True, cwd=cwd)
+
+
+def pytest_configure(config):
+    """The paper preset's accepted sigmoid poles warn on every dnn-ism run: not noise for the
+    tests, which check the warnings where they mean to (`pytest.warns` still sees them)."""
+    config.addinivalue_line("filterwarnings", "ignore::neurotrack.NeurotrackWarning")

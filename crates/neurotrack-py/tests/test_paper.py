@@ -28,5 +28,6 @@ def test_paper_writes_the_report_and_refuses_foreign_folders(cli, tmp_path):
     with pytest.raises(nt.OutputError) as e:
         nt.paper(foreign, duration=2.0)
     msg = run_cli(cli, "paper", "--duration", "2", "--out", str(foreign)).stderr.strip()
-    assert msg == "error: " + str(e.value)
+    # The CLI's message, in Python's terms.
+    assert msg.replace("pass --force", "pass force=True") == "error: " + str(e.value)
     assert (foreign / "notes.txt").read_text() == "mine"

@@ -16,9 +16,11 @@ results pickle (a scenario as its TOML text), so they work in multiprocessing/jo
 
 from __future__ import annotations
 
+import html as _html
 import json as _json
+import warnings as _warnings
 from enum import Enum
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 import os
 
 import numpy as _np
@@ -29,6 +31,7 @@ from ._errors import (
     DesignInfeasible,
     LoopError,
     NeurotrackError,
+    NeurotrackWarning,
     OutputError,
     ParseError,
     RunStopped,
@@ -49,6 +52,7 @@ __all__ = [
     "DesignInfeasible",
     "LoopError",
     "NeurotrackError",
+    "NeurotrackWarning",
     "OutputError",
     "ParseError",
     "RunResult",
@@ -64,11 +68,39 @@ __all__ = [
     "design",
     "falsify",
     "paper",
+    "plot",
     "presets",
     "robot_check",
     "run",
     "sweep",
 ]
+
+
+def _warn(messages: Iterable[str], stacklevel: int = 3) -> None:
+    """Each distinct message once through :func:`warnings.warn` as a :class:`NeurotrackWarning`."""
+    seen = set()
+    for m in messages:
+        if m not in seen:
+            seen.add(m)
+            _warnings.warn(m, NeurotrackWarning, stacklevel=stacklevel)
+
+
+def _html_table(rows: Iterable[Tuple[str, Any]], title: str) -> str:
+    """A two-column HTML table (escaped) under a bold title, for ``_repr_html_``."""
+    body = "".join(
+        f"<tr><td><code>{_html.escape(str(k))}</code></td><td>{_html.escape(_fmt(v))}</td></tr>"
+        for k, v in rows
+    )
+    return f"<div><b>{_html.escape(title)}</b><table><tbody>{body}</tbody></table></div>"
+
+
+def _fmt(v: Any) -> str:
+    """A metric value for a table: floats with 6 significant digits, None as an empty cell."""
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return str(v)
 
 
 def presets() -> List[str]:
@@ -112,7 +144,10 @@ class RunResult:
     :class:`RunStopped` for callers who want an exception. Results pickle.
     """
 
-    __slots__ = ("metrics", "series")
+    __slots__ = {
+        "metrics": "The metrics.json object as a dict (same keys, same float values).",
+        "series": "``{column: numpy.ndarray}``, float64, one per timeseries.csv column.",
+    }
 
     def __init__(self, metrics: Dict[str, Any], series: Dict[str, _np.ndarray]) -> None:
         self.metrics = metrics
@@ -165,14 +200,51 @@ class RunResult:
             )
         return self
 
-    def to_pandas(self) -> Any:
-        """The series as a ``pandas.DataFrame`` (columns as in timeseries.csv).
+    def to_pandas(self, index: Optional[str] = None) -> Any:
+        """The series as a ``pandas.DataFrame``: the columns of timeseries.csv with a range index
+        (the default), or indexed by the column ``index`` (``to_pandas(index="t")``: time as the
+        index, for ``df.plot()`` and ``df.loc[10:20]``).
 
         pandas is not a dependency of neurotrack: this raises ImportError without it.
         """
         import pandas as pd
 
-        return pd.DataFrame({k: self.series[k] for k in SERIES_COLUMNS})
+        if index is not None and index not in SERIES_COLUMNS:
+            raise ValueError(f"index {index!r} is not a series column: one of {SERIES_COLUMNS}")
+        df = pd.DataFrame({k: self.series[k] for k in SERIES_COLUMNS})
+        return df.set_index(index) if index is not None else df
+
+    def flat_metrics(self) -> Dict[str, Any]:
+        """The metrics as one flat dict: nested objects joined with dots
+        (``requirements.error_after.margin``, ``diagnostics.<key>``), lists of numbers indexed
+        (``name.0``), the ``warnings`` list left out (see :attr:`warnings`). For
+        ``pandas.Series(r.flat_metrics())`` or a DataFrame row per run."""
+        out: Dict[str, Any] = {}
+
+        def walk(prefix: str, v: Any) -> None:
+            if isinstance(v, dict):
+                for k, x in v.items():
+                    walk(f"{prefix}.{k}" if prefix else str(k), x)
+            elif isinstance(v, list):
+                for i, x in enumerate(v):
+                    walk(f"{prefix}.{i}", x)
+            else:
+                out[prefix] = v
+
+        for k, v in self.metrics.items():
+            if k != "warnings":
+                walk(k, v)
+        return out
+
+    def _repr_html_(self) -> str:
+        """The status and the scalar metrics as an HTML table (Jupyter)."""
+        rows = [(k, v) for k, v in self.flat_metrics().items() if not isinstance(v, str)]
+        title = (
+            f"RunResult: {self.preset} / {self.controller}, status {self.metrics['status']}, "
+            f"{len(self.series.get('t', []))} rows"
+        )
+        msg = f"<p>{_html.escape(self.message)}</p>" if self.message else ""
+        return _html_table(rows, title) + msg
 
     def __getstate__(self) -> Tuple[Dict[str, Any], Dict[str, _np.ndarray]]:
         return (self.metrics, self.series)
@@ -235,7 +307,9 @@ def run(
     The GIL is released while simulating: runs in several threads run in parallel.
     """
     text, cols = _native.run(scenario, controller, duration, dt, design, series, label)
-    return RunResult(_json.loads(text), dict(zip(SERIES_COLUMNS, cols)))
+    result = RunResult(_json.loads(text), dict(zip(SERIES_COLUMNS, cols)))
+    _warn(result.warnings)
+    return result
 
 
 def design(scenario: Scenario) -> Dict[str, Any]:
@@ -265,7 +339,12 @@ class SweepResult:
         shard: ``(i, N)`` covered.
     """
 
-    __slots__ = ("runs", "summary", "summary_md", "shard")
+    __slots__ = {
+        "runs": "The runs as columns (see the class docstring), sorted as in runs.csv.",
+        "summary": "The summary.json object (per-controller statistics and worst cases).",
+        "summary_md": "The text of summary.md.",
+        "shard": "``(i, N)``: the shard covered.",
+    }
 
     def __init__(
         self,
@@ -305,6 +384,17 @@ class SweepResult:
     def __repr__(self) -> str:
         return f"SweepResult(sweep={self.summary.get('sweep')!r}, runs={len(self)}, shard={self.shard})"
 
+    def _repr_html_(self) -> str:
+        """summary.md's tables as HTML (Jupyter): per controller, the status counts and the
+        statistics of the metrics."""
+        status: Dict[str, Dict[str, int]] = {}
+        for c, st in zip(self.runs["controller"], self.runs["status"]):
+            status.setdefault(c, {}).setdefault(st, 0)
+            status[c][st] += 1
+        rows = [(c, ", ".join(f"{k}: {n}" for k, n in sorted(d.items()))) for c, d in status.items()]
+        title = f"SweepResult {self.summary.get('sweep')!r}: {len(self)} runs, shard {self.shard}"
+        return _html_table(rows, title) + f"<pre>{_html.escape(self.summary_md)}</pre>"
+
 
 def sweep(
     spec: SweepSpec,
@@ -313,6 +403,7 @@ def sweep(
     lanes: int = 4,
     lane_math: str = "exact",
     controllers: Optional[Dict[str, Any]] = None,
+    progress: Union[None, bool, Callable[[int, int], None]] = None,
 ) -> SweepResult:
     """Run a grid or Monte-Carlo sweep in parallel, as ``neurotrack sweep`` does (nothing written).
 
@@ -330,11 +421,41 @@ def sweep(
             ``update(t, pose, ref) -> (v, omega)``, see :func:`run`). With them the sweep runs
             serially (``jobs = 1``: every call holds the GIL); the first exception they raise
             is raised after the sweep, with a note giving the label and ``t``.
+        progress: ``None`` (default): a tqdm bar when tqdm is installed (``tqdm.auto``: the
+            notebook bar in Jupyter), nothing otherwise; ``True``: the tqdm bar (ImportError
+            without tqdm); ``False``: nothing; a callable:
+            ``progress(done, total)`` in runs, at the start, at most every 100 ms and at the end
+            (from a worker thread, with the GIL; an exception it raises stops the sweep and is
+            raised by ``sweep``).
 
     The GIL is released; Ctrl-C cancels between chunks of about ``2 * jobs`` samples.
     The rows and summary are the same as the CLI's runs.csv and summary.json.
     """
-    d = _native.sweep(spec, jobs, shard, lanes, lane_math, controllers)
+    bar: Any = None
+    callback: Optional[Callable[[int, int], None]] = None
+    if callable(progress):
+        callback = progress
+    elif progress is None or progress is True:
+        try:
+            from tqdm.auto import tqdm
+        except ImportError:
+            if progress is True:
+                raise ImportError("progress=True needs tqdm: pip install tqdm") from None
+        else:
+            bar = tqdm(total=spec.n_samples * len(spec.controllers), desc=spec.name, unit="run")
+
+            def callback(done: int, total: int) -> None:
+                bar.total = total
+                bar.n = done
+                bar.refresh()
+
+    elif progress is not False:
+        raise TypeError("progress must be None, True, False or a callable(done, total)")
+    try:
+        d = _native.sweep(spec, jobs, shard, lanes, lane_math, controllers, callback)
+    finally:
+        if bar is not None:
+            bar.close()
     runs = {k: d[k] for k in ("sample", "controller", "status", "message", "params", "metrics")}
     return SweepResult(runs, _json.loads(d["summary_json"]), d["summary_md"], tuple(d["shard"]))
 
@@ -401,6 +522,7 @@ def compare(
     """
     text = _native.compare(scenario, os.fspath(out_dir), controllers, force, duration)
     result: Dict[str, Any] = _json.loads(text)
+    _warn(w for r in result.get("runs", {}).values() for w in r.get("warnings", []))
     return result
 
 
@@ -444,3 +566,7 @@ def _scenario_from_toml(text: str) -> Scenario:
 def _spec_from_toml(text: str, base_dir: str) -> SweepSpec:
     """Unpickle a :class:`SweepSpec` (pickled as its TOML text and folder)."""
     return SweepSpec.from_toml(text, base_dir)
+
+
+# Last: `plot` uses RunResult. It imports matplotlib only when a plot is drawn.
+from . import plot  # noqa: E402

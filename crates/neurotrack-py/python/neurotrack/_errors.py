@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Optional
+from typing import Any, Dict, Optional
 
 
 class NeurotrackError(Exception):
@@ -51,7 +51,7 @@ class DesignInfeasible(NeurotrackError):
     one.
     """
 
-    def __init__(self, message: str, design: Optional[dict] = None) -> None:
+    def __init__(self, message: str, design: Optional[Dict[str, Any]] = None) -> None:
         super().__init__(message)
         self.design = design
 
@@ -79,3 +79,10 @@ class LoopError(NeurotrackError):
         super().__init__(message)
         self.kind = kind
         self.t = t
+
+
+class NeurotrackWarning(UserWarning):
+    """A configuration warning (the ``warnings`` of metrics.json and of a :class:`ControlLoop`):
+    the run goes ahead, but something in the scenario deserves a look. Raised through
+    :func:`warnings.warn`, so the usual filters apply (``warnings.simplefilter("error",
+    neurotrack.NeurotrackWarning)`` makes them errors)."""
