@@ -1,29 +1,25 @@
 #!/usr/bin/env bash
-# The Python package (crates/neurotrack-py): build it with maturin the way the README installs it
-# (`pip install ./crates/neurotrack-py`, pip's isolated build) in a fresh virtualenv, check that the
-# extension links no BLAS/LAPACK/Fortran library, then run its pytest suite against the release CLI.
-# Time budget: 6 minutes on 2 cores. The crate is a (non-default) workspace member, so maturin
-# builds in the workspace's target/ with the release profile and reuses the dependencies the
-# earlier `cargo test --workspace --release` step compiled with the same features (not all of
-# them, see below). Measured (2026-12-16, second session, 2 cores shared with 3 other helpers'
-# builds, load average 13 to 15): 18 min 20 s wall, 5 min 38 s of user CPU, of which 6 min 10 s
-# (wall) built the release CLI with `cargo build -p neurotrack-cli` (now the test step's binary,
-# a no-op after it), about 9 min maturin's build of the extension (its feature resolution for
-# `-p neurotrack-py` differs from the test step's, so the library crates are compiled again)
-# and 85 s pytest (45 tests, 1 skipped without pandas). Since then the workspace hack
-# (crates/neurotrack-workspace-hack, checked by .ci/features.sh) gives `-p neurotrack-py` the test
-# step's features: `cargo +nightly build --release -p neurotrack-py --lib --unit-graph` after the
-# test step's units has 15 units left to compile (pyo3, numpy, ndarray and the extension; was 29,
-# with Clarabel and the library crates). Not yet timed again.
+# The Python package (crates/neurotrack-py), as a user without Rust gets it:
+#   1. in a build virtualenv, maturin builds the one abi3 wheel (CPython >= 3.9) of the package;
+#      its platform tag must be manylinux (maturin's own auditwheel check picks and checks it), and
+#      the sdist is built and a wheel built from it (`pip wheel` of the .tar.gz);
+#   2. the wheel is installed into a fresh virtualenv whose PATH has no cargo and no rustc, and
+#      everything below runs against that install: the version, no BLAS/LAPACK/libpython linked,
+#      pytest, the stubs (scripts/stubtest.sh: stubtest, docstrings, mypy --strict) and the
+#      notebooks of examples/notebooks (scripts/run-notebooks.py, executed by nbclient).
+# Time budget: 8 minutes on 2 cores after the test step (whose release build the wheel reuses:
+# the crate is a workspace member and the workspace hack gives it the test step's features).
+# Measured on the 2-core machine, warm: wheel 2 s, sdist 2 s, wheel from the sdist 69 s (its
+# path crates are compiled again, the registry ones reused through CARGO_TARGET_DIR), the test
+# virtualenv's packages about 60 s, pytest 30 s, stubtest.sh 15 s, notebooks 10 s.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+root=$PWD
 
 FOREIGN='openblas|lapack|libblas|blas\.so|gfortran|quadmath|mkl|flexiblas'
 
 # The CLI the tests compare against: the binary of the README's test command (`cargo test
 # --workspace --release`, the step before this one in .ci/run), so this is a no-op there.
-# `cargo build -p neurotrack-cli` would resolve the dependencies' features for the CLI alone and
-# compile most of the workspace again (6 min on 2 loaded cores).
 cargo test --workspace --release --no-run -q
 
 # Debian's and Ubuntu's python3 ship `venv` without ensurepip (package python3-venv).
@@ -31,16 +27,51 @@ if ! python3 -c 'import ensurepip' 2>/dev/null; then
   apt-get update -qq && apt-get install -y -qq python3-venv >/dev/null
 fi
 
-venv=$(mktemp -d)/venv
-trap 'rm -rf "$(dirname "$venv")"' EXIT
-python3 -m venv "$venv"
-"$venv/bin/python" -m pip install -q --upgrade pip
-"$venv/bin/python" -m pip install -q maturin pytest numpy
-"$venv/bin/python" -m pip install -q ./crates/neurotrack-py
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+# 1. Build: the wheel, the sdist, and a wheel from the sdist.
+python3 -m venv "$tmp/build"
+"$tmp/build/bin/python" -m pip install -q --upgrade pip
+"$tmp/build/bin/python" -m pip install -q 'maturin>=1.9.4,<2'
+"$tmp/build/bin/maturin" build --release -q -m crates/neurotrack-py/Cargo.toml --out "$tmp/dist"
+"$tmp/build/bin/maturin" sdist -m crates/neurotrack-py/Cargo.toml --out "$tmp/dist" 2>/dev/null
+wheel=$(ls "$tmp"/dist/*.whl)
+sdist=$(ls "$tmp"/dist/*.tar.gz)
+echo "wheel: $(basename "$wheel")"
+echo "sdist: $(basename "$sdist")"
+case $(basename "$wheel") in
+  neurotrack-*-cp39-abi3-manylinux_*_x86_64.whl | neurotrack-*-cp39-abi3-manylinux*_aarch64.whl) ;;
+  *)
+    echo "FAIL: the wheel is not one abi3 (cp39) manylinux wheel: $(basename "$wheel")" >&2
+    exit 1
+    ;;
+esac
+CARGO_TARGET_DIR="$root/target" "$tmp/build/bin/python" -m pip wheel -q --no-deps \
+  -w "$tmp/from-sdist" "$sdist"
+ls "$tmp"/from-sdist/neurotrack-*.whl >/dev/null
+echo "the sdist builds: $(basename "$(ls "$tmp"/from-sdist/neurotrack-*.whl)")"
+
+# 2. Install the wheel where there is no Rust: a PATH without any folder holding cargo or rustc.
+no_rust_path=
+IFS=: read -ra dirs <<<"$PATH"
+for d in "${dirs[@]}"; do
+  [ -n "$d" ] && [ ! -e "$d/cargo" ] && [ ! -e "$d/rustc" ] && no_rust_path+="$d:"
+done
+python3 -m venv "$tmp/user"
+export PATH="$tmp/user/bin:${no_rust_path%:}"
+export VIRTUAL_ENV="$tmp/user"
+if command -v cargo >/dev/null || command -v rustc >/dev/null; then
+  echo "FAIL: cargo or rustc is still on the PATH of the install test" >&2
+  exit 1
+fi
+python -m pip install -q --upgrade pip
+# The wheel itself (nothing to compile), and what the tests, the stubs and the notebooks use.
+python -m pip install -q "$wheel" pytest pandas matplotlib tqdm 'mypy==2.5.0' nbclient ipykernel
 
 # The package's version is the workspace's (version.workspace = true, read by maturin).
 ws=$(sed -n '/^\[workspace.package\]/,/^\[/s/^version = "\(.*\)"/\1/p' Cargo.toml)
-py=$("$venv/bin/python" -c 'import neurotrack; print(neurotrack.__version__)')
+py=$(cd "$tmp" && python -c 'import neurotrack; print(neurotrack.__version__)')
 if [ "$ws" != "$py" ]; then
   echo "the installed package has version $py but the workspace has $ws" >&2
   exit 1
@@ -48,7 +79,14 @@ fi
 
 # The default build is BLAS-free: so is the extension. And it is an extension module (maturin sets
 # PYO3_BUILD_EXTENSION_MODULE): it takes Python's symbols from the interpreter, not libpython.
-so=$("$venv/bin/python" -c 'import neurotrack._native as m; print(m.__file__)')
+so=$(cd "$tmp" && python -c 'import neurotrack._native as m; print(m.__file__)')
+case $so in
+  "$tmp/user/"*) ;;
+  *)
+    echo "FAIL: neurotrack is imported from $so, not from the installed wheel" >&2
+    exit 1
+    ;;
+esac
 # ldd's output in a variable, then grep: `ldd | grep -q` under pipefail can read as "no match"
 # when grep exits early and ldd gets SIGPIPE.
 libs=$(ldd "$so")
@@ -65,6 +103,10 @@ fi
 echo "$so links no BLAS/LAPACK/Fortran library and no libpython:"
 echo "$libs"
 
+# pytest against the installed wheel (sys.path gets the tests' folder, never the checkout's
+# python/ folder: the `neurotrack` imported is the installed one, as checked above).
 # pytest exits 5 when it collected no test: that must fail this step too (set -e).
-NEUROTRACK_CLI="$PWD/target/release/neurotrack" \
-  "$venv/bin/python" -m pytest -q -p no:cacheprovider crates/neurotrack-py/tests
+NEUROTRACK_CLI="$root/target/release/neurotrack" \
+  python -m pytest -q -p no:cacheprovider crates/neurotrack-py/tests
+bash scripts/stubtest.sh "$tmp/user/bin/python"
+python scripts/run-notebooks.py

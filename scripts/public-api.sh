@@ -11,8 +11,8 @@
 # methods and trait impls are not listed: `cargo public-api` (crates.io, needs nightly) lists
 # them too and is the finer tool when it is installed.
 #
-# A step of .ci/run since session 5 (the list had gone stale once: `run_into` and `SeriesSink`
-# were added without it). Budget: 1 minute; it takes about 10 s after .ci/doc.sh (one
+# A step of .ci/run, so that no public item is added or removed without the list saying so.
+# Budget: 1 minute; it takes about 10 s after .ci/doc.sh (one
 # `cargo doc --no-deps` of three crates).
 set -euo pipefail
 cd "$(dirname "$0")/.."
