@@ -14,8 +14,8 @@
 #    1e-6).
 # The default binary is rebuilt at the end, so that later steps see the default build.
 #
-# Run end to end on 2026-12-16 (session 3) in a clean clone whose target dir held the default
-# build (libopenblas-dev already installed): passed in 2 min 41 s wall, load average ~1. Parts 1-4
+# Measured end to end in a clean clone whose target dir held the default build
+# (libopenblas-dev already installed): 2 min 41 s wall, load average ~1. Parts 1-4
 # all ran: the default binary and its test binaries link no BLAS/LAPACK/Fortran, the OpenBLAS
 # build links libopenblas.so.0 and check_elf rejects it, and the five presets' designs agree
 # (||dP||/||P|| = 3.3e-16, ||dK||/||K|| <= 6.2e-9, all certified). It is the last step of .ci/run,
