@@ -35,7 +35,7 @@ trap 'rm -f "$tmp"' EXIT
 for crate in "${CRATES[@]}"; do
     lib=${crate//-/_}
     snap="docs/public-api/$crate.txt"
-    python3 - "target/doc/$lib/all.html" "$lib" > "$tmp" <<'PY'
+    python3 - "${CARGO_TARGET_DIR:-target}/doc/$lib/all.html" "$lib" > "$tmp" <<'PY'
 import re, sys
 html, lib = sys.argv[1], sys.argv[2]
 text = open(html, encoding="utf-8").read()

@@ -78,14 +78,10 @@ fn paper_dnn_ism() -> DnnIsm {
     let id = DnnParams::paper();
     let w1 = Matrix3::new(0.12, 0.85, 0.43, 0.67, 0.05, 0.91, 0.38, 0.59, 0.24);
     let w2 = Matrix2::new(0.77, 0.31, 0.46, 0.92);
-    DnnIsm::new(
-        id,
-        DnnIsm::paper_k(),
-        2.245271214040702,
-        Reading::Working.options(),
-        w1,
-        w2,
-    )
+    DnnIsm::builder(id, 2.245271214040702)
+        .options(Reading::Working.options())
+        .initial_weights(w1, w2)
+        .build()
 }
 
 fn simulator_steps<C: Controller>(ctl: C, noise: bool) -> u64 {

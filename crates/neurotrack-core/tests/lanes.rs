@@ -140,7 +140,10 @@ fn dnn(p: f64, opts: DnnIsmOptions, weights: WeightMode, rho: f64) -> DnnIsm {
     };
     let w1 = Matrix3::new(0.12, 0.85, 0.43, 0.67, 0.05, 0.91, 0.38, 0.59, 0.24);
     let w2 = Matrix2::new(0.77, 0.31, 0.46, 0.92);
-    DnnIsm::new(id, DnnIsm::paper_k(), rho, opts, w1, w2)
+    DnnIsm::builder(id, rho)
+        .options(opts)
+        .initial_weights(w1, w2)
+        .build()
 }
 
 fn constant_lin(kx: f64) -> ApproxLin {

@@ -3,9 +3,7 @@
 //! Nothing here knows about Python: the PyO3 layer (`lib.rs`) converts arguments and results,
 //! provides the [`Progress`] whose `cancelled()` reports Ctrl-C, and maps [`Error`] to exceptions.
 //! Runs, designs, sweeps, the paper and the control loop ([`neurotrack::ScenarioLoop`]) are the
-//! library's own functions; one thing is still written here because the library does not offer
-//! it, marked `LIBRARY GAP`: a dotted-path setter on a scenario ([`set_paths`]), built on the
-//! sweep's `set_path`.
+//! library's own functions.
 
 use neurotrack::controllers::{Reporting, WithController};
 use neurotrack::design::{GainSource, ScenarioDesign};
@@ -20,11 +18,8 @@ use neurotrack_core::LoopConfig;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// The longest dotted path `Scenario.set` accepts, bytes (the longest field path of a scenario
-/// is about 40).
-pub const MAX_PATH_BYTES: usize = 256;
-/// The most components of a dotted path (`disturbance.d1.sines.0.amp` has 5).
-pub const MAX_PATH_COMPONENTS: usize = 16;
+/// The bounds of a dotted path `Scenario.set` accepts: the library's.
+pub use neurotrack::scenario::{MAX_PATH_BYTES, MAX_PATH_COMPONENTS};
 /// The deepest nesting of lists and dicts in a value given to `Scenario.set` or `update` (a
 /// scenario's own values nest at most 3 deep; a list that contains itself is infinitely deep).
 pub const MAX_VALUE_DEPTH: usize = 32;
@@ -246,21 +241,17 @@ pub fn check_path(path: &str) -> Result<(), Error> {
     Ok(())
 }
 
-/// LIBRARY GAP 1: set fields by dotted path (numeric components index arrays), then parse and
-/// validate the result exactly as a scenario file is (unknown keys, types, finiteness, then
-/// [`check`]). Paths are bounded by [`check_path`], and the values must be bounded by the caller
-/// (at most [`MAX_VALUE_DEPTH`] deep, [`MAX_VALUE_UNITS`] in all). On error `scn` is unchanged.
+/// Set fields by dotted path with the library's [`Scenario::set_paths`] (parsed and validated
+/// as a scenario file is), each path first bounded by [`check_path`], then the result checked
+/// as `run` checks it ([`check`]: the step count and the scenario's controller). On error `scn`
+/// is unchanged. The values must be bounded by the caller (at most [`MAX_VALUE_DEPTH`] deep,
+/// [`MAX_VALUE_UNITS`] in all).
 pub fn set_paths(scn: &mut Scenario, edits: Vec<(String, toml::Value)>) -> Result<(), Error> {
     for (path, _) in &edits {
         check_path(path)?;
     }
-    let mut table: toml::Table =
-        toml::from_str(&scn.to_toml()).map_err(|e| Error::parse("scenario", e))?;
-    for (path, value) in edits {
-        neurotrack::sweep::set_path(&mut table, &path, value)
-            .map_err(|rule| Error::config(path.clone(), rule))?;
-    }
-    let new = Scenario::from_table(table, "scenario")?;
+    let mut new = scn.clone();
+    new.set_paths(edits)?;
     check(&new)?;
     *scn = new;
     Ok(())

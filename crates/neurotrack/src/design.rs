@@ -423,7 +423,7 @@ pub fn html(d: &ScenarioDesign) -> String {
 
 /// `x` with 4 significant digits (fixed notation for magnitudes in `[1e-3, 1e4)`, else
 /// scientific).
-pub fn sig4(x: f64) -> String {
+pub(crate) fn sig4(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
     }

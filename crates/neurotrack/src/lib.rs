@@ -110,11 +110,11 @@ pub use compare::{compare, compare_all, compare_with, default_controllers, Compa
 pub use controllers::{ControllerId, ControllerKind, UserController};
 pub use error::{BoxError, Error, Result, Warning};
 pub use paper::{
-    compact_toml, reproduce, EnsembleRow, LabelledRun, PaperOptions, PaperOutcome, Spread,
-    ENSEMBLE_SEEDS, PAPER_RUNS,
+    reproduce, EnsembleRow, LabelledRun, PaperOptions, PaperOutcome, Spread, ENSEMBLE_SEEDS,
+    PAPER_RUNS,
 };
 pub use progress::{NoProgress, Progress};
-pub use report::{design_html, metrics_markdown, sig4};
+pub use report::{design_html, metrics_markdown};
 pub use requirements::{MarginJson, RequirementSummary, RequirementsJson};
 pub use robot_check::{
     fit_time_scale, robot_check, verdicts_markdown, RobotCheck, RobotCheckOptions, TimeScale,
@@ -123,7 +123,7 @@ pub use robot_check::{
 pub use runner::{
     check_steps, run, run_checked, run_into, run_user, simulate, BarrierReport,
     IdentificationReport, MetricsJson, Row, RunOptions, RunResult, SeriesSink, SigmoidReport,
-    MAX_BBOX_SAMPLES, MAX_SERIES_ROWS, MAX_STEPS_PER_RUN,
+    MAX_SERIES_ROWS, MAX_STEPS_PER_RUN,
 };
 pub use scenario::Scenario;
 pub use scenario_loop::{

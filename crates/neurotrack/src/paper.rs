@@ -627,7 +627,7 @@ fn report_html(p: &ReportParts) -> String {
 }
 
 /// The TOML with every multi-line array joined onto one line.
-pub fn compact_toml(toml: &str) -> String {
+pub(crate) fn compact_toml(toml: &str) -> String {
     let mut out = String::new();
     let mut pending = String::new();
     let mut depth = 0i32;
@@ -656,4 +656,31 @@ pub fn compact_toml(toml: &str) -> String {
     }
     out += &pending;
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // The compact TOML of the report is the same scenario, with no array spread over lines.
+    #[test]
+    fn compact_toml_is_the_same_scenario() {
+        for preset in ["paper", "paper-identifier", "waypoints"] {
+            let scn = crate::Scenario::preset(preset).unwrap();
+            let full = scn.to_toml();
+            let compact = compact_toml(&full);
+            assert!(
+                compact.lines().count() < full.lines().count(),
+                "{preset}: not compact"
+            );
+            for line in compact.lines() {
+                let opens = line.matches('[').count();
+                let closes = line.matches(']').count();
+                assert_eq!(opens, closes, "{preset}: unbalanced line {line:?}");
+            }
+            let a: toml::Value = toml::from_str(&full).unwrap();
+            let b: toml::Value = toml::from_str(&compact).unwrap();
+            assert_eq!(a, b, "{preset}: compacting changed the scenario");
+        }
+    }
 }

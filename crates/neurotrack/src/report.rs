@@ -101,7 +101,7 @@ pub fn markdown_table_to_html(md: &str) -> String {
 }
 
 /// `v` with 4 significant digits (`-` if not a number).
-pub fn sig4(v: &serde_json::Value) -> String {
+pub(crate) fn sig4(v: &serde_json::Value) -> String {
     match v.as_f64() {
         Some(0.0) => "0".into(),
         Some(x) if x.is_finite() && (1e-3..1e5).contains(&x.abs()) => {
@@ -240,3 +240,16 @@ pub(crate) const REPORT_STYLE: &str = "body{font-family:sans-serif;max-width:125
 /// bounding box in every `<figure>`) and writes its verdict into `#figure-check` (read by
 /// `.ci/browser.sh` from a headless browser's DOM dump).
 pub(crate) const FIGURE_CHECK_SCRIPT: &str = "<p id=\"figure-check\" data-verdict=\"pending\">figure check: pending (needs JavaScript)</p>\n<script>(function(){var f=document.querySelectorAll('figure'),ok=0,bad=[];for(var i=0;i<f.length;i++){var s=f[i].querySelector('svg');var b=s&&s.getBoundingClientRect();if(s&&b.width>50&&b.height>50&&s.querySelectorAll('polyline,path,text').length>10){ok++;}else{bad.push(f[i].id);}}var p=document.getElementById('figure-check');var v=(f.length>0&&bad.length==0)?'ok':'failed';p.setAttribute('data-verdict',v);p.textContent='figure check: '+v+', '+ok+' of '+f.length+' figures rendered'+(bad.length?' (missing: '+bad.join(', ')+')':'');})();</script>\n";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // Four significant digits: fixed notation for magnitudes in [1e-3, 1e5), else scientific.
+    #[test]
+    fn sig4_keeps_four_significant_digits() {
+        assert_eq!(sig4(&serde_json::json!(1.23456789e-3)), "0.001235");
+        assert_eq!(sig4(&serde_json::json!(-99.98123)), "-99.98");
+        assert_eq!(sig4(&serde_json::json!(2.5e-9)), "2.500e-9");
+    }
+}

@@ -359,7 +359,7 @@ pub const MAX_STEPS_PER_RUN: u64 = MAX_SERIES_ROWS as u64 - 1;
 
 /// The most reference evaluations spent on the bounding box of the divergence rule (the box is
 /// sampled every `max(dt, T / MAX_BBOX_SAMPLES)` s).
-pub const MAX_BBOX_SAMPLES: f64 = 100_000.0;
+pub(crate) const MAX_BBOX_SAMPLES: f64 = 100_000.0;
 
 /// The number of steps of a scenario, checked before any expensive work (O(1)): `duration / dt`
 /// must be a whole number within 1e-9 (relative), at least 1 and at most [`MAX_STEPS_PER_RUN`]

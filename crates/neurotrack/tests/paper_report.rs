@@ -201,28 +201,6 @@ fn paper_refuses_foreign_folder() {
     reproduce(dir.path(), &opts(false), None).unwrap();
 }
 
-// The compact TOML of the report is the same scenario, with no array spread over lines.
-#[test]
-fn compact_toml_is_the_same_scenario() {
-    for preset in ["paper", "paper-identifier", "waypoints"] {
-        let scn = neurotrack::Scenario::preset(preset).unwrap();
-        let full = scn.to_toml();
-        let compact = neurotrack::compact_toml(&full);
-        assert!(
-            compact.lines().count() < full.lines().count(),
-            "{preset}: not compact"
-        );
-        for line in compact.lines() {
-            let opens = line.matches('[').count();
-            let closes = line.matches(']').count();
-            assert_eq!(opens, closes, "{preset}: unbalanced line {line:?}");
-        }
-        let a: toml::Value = toml::from_str(&full).unwrap();
-        let b: toml::Value = toml::from_str(&compact).unwrap();
-        assert_eq!(a, b, "{preset}: compacting changed the scenario");
-    }
-}
-
 // The LMI design section is tables and sentences with 4 significant digits, the JSON in a
 // <details>.
 #[test]
@@ -245,10 +223,4 @@ fn design_section_is_tables_with_json_behind_details() {
         long.is_empty(),
         "numbers with more than 4 significant digits: {long:?}"
     );
-    assert_eq!(
-        neurotrack::sig4(&serde_json::json!(1.23456789e-3)),
-        "0.001235"
-    );
-    assert_eq!(neurotrack::sig4(&serde_json::json!(-99.98123)), "-99.98");
-    assert_eq!(neurotrack::sig4(&serde_json::json!(2.5e-9)), "2.500e-9");
 }

@@ -268,29 +268,6 @@ fn csv_writers_never_write_non_finite_values() {
         bad.series[1].barrier = f64::INFINITY;
         assert!(neurotrack::output::series_csv(&bad).is_err());
     }
-    // runs.csv: a NaN or inf metric is written as an empty cell, never as `NaN`/`inf`.
-    let row = neurotrack::sweep::RunRow {
-        sample: 0,
-        controller: ControllerKind::C30.into(),
-        params: vec![],
-        status: RunStatus::Diverged,
-        metrics: {
-            let mut m = [None; neurotrack_core::N_METRICS];
-            m[0] = Some(f64::NAN);
-            m[1] = Some(f64::INFINITY);
-            m[2] = Some(1.0);
-            m
-        },
-        message: None,
-        requirements: Default::default(),
-    };
-    let csv = String::from_utf8(neurotrack::sweep::runs_csv(&[], &[], &[row]).unwrap()).unwrap();
-    let line = csv.lines().nth(1).unwrap();
-    assert!(
-        !line.to_lowercase().contains("nan") && !line.contains("inf"),
-        "{line}"
-    );
-    assert!(line.contains(",,1.0,"), "{line}");
 }
 
 // Degenerate gains are refused with the field and the meaningful range (before this, approx-lin

@@ -680,7 +680,7 @@ fn paper_mc_timing() {
 // field naming the section and the start of the path, the rule naming the caps.
 #[test]
 fn deep_parameter_paths_are_refused_before_any_work() {
-    use neurotrack::sweep::{set_path, MAX_PATH_BYTES, MAX_PATH_COMPONENTS};
+    use neurotrack::sweep::{MAX_PATH_BYTES, MAX_PATH_COMPONENTS};
     let head = "name = \"deep\"\nbase = \"paper\"\ncontrollers = [\"c30\"]\n";
     let deep = vec!["a"; 100_000].join(".");
     for (section, body) in [
@@ -723,12 +723,15 @@ fn deep_parameter_paths_are_refused_before_any_work() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("does not give a scenario"), "{e}");
-    // `set_path` itself (also the Python setter's) refuses before editing the table.
-    let mut t: toml::Table = "a = 1\n".parse().unwrap();
-    let before = t.clone();
-    let e = set_path(&mut t, &deep, toml::Value::Float(1.0)).unwrap_err();
+    // `Scenario::set_paths` (also the Python setter's) refuses before editing the scenario.
+    let mut scn = neurotrack::Scenario::preset("paper").unwrap();
+    let before = scn.clone();
+    let e = scn
+        .set_paths([(deep.as_str(), toml::Value::Float(1.0))])
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("100000 components"), "{e}");
-    assert_eq!(t, before);
+    assert_eq!(scn, before);
 }
 
 // Sampled values are finite like configured ones: a distribution whose draws can overflow to inf

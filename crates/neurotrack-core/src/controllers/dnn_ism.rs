@@ -334,9 +334,9 @@ pub struct DnnIsm {
 }
 
 impl DnnIsm {
-    /// A controller from its parts; `w1_0`, `w2_0` are ignored (zero) when the identifier's
-    /// weights are [`WeightMode::Off`].
-    pub fn new(
+    /// A controller from its parts ([`DnnIsm::builder`] is the public way); `w1_0`, `w2_0` are
+    /// ignored (zero) when the identifier's weights are [`WeightMode::Off`].
+    pub(crate) fn new(
         id: DnnParams,
         k: Matrix2x3<f64>,
         rho: f64,
@@ -363,14 +363,17 @@ impl DnnIsm {
 
     /// A builder: the identifier `id` and the switching gain `rho` (20) are required; the rest
     /// defaults to the paper's `K` ([`crate::paper::k`]), the working reading and zero initial
-    /// weights.
+    /// weights, and `e_hat(0) = 0`.
     ///
     /// ```
+    /// use nalgebra::Vector3;
     /// use neurotrack_core::prelude::*;
     /// let ctl = DnnIsm::builder(DnnParams::paper(), 2.25)
     ///     .options(Reading::AsPrinted.options())
+    ///     .e_hat0(Vector3::new(0.01, 0.0, 0.0))
     ///     .build();
     /// assert_eq!(ctl.k, DnnIsm::paper_k());
+    /// assert_eq!(ctl.e_hat_0.x, 0.01);
     /// ```
     pub fn builder(id: DnnParams, rho: f64) -> DnnIsmBuilder {
         DnnIsmBuilder {
@@ -380,6 +383,7 @@ impl DnnIsm {
             opts: Reading::Working.options(),
             w1_0: Matrix3::zeros(),
             w2_0: Matrix2::zeros(),
+            e_hat_0: Vector3::zeros(),
         }
     }
 
@@ -399,8 +403,10 @@ impl DnnIsm {
     }
 }
 
-/// Builds a [`DnnIsm`] (from [`DnnIsm::builder`]).
+/// Builds a [`DnnIsm`] (from [`DnnIsm::builder`]): every field of the controller's
+/// configuration has a setter.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[must_use = "a builder does nothing until `.build()`"]
 pub struct DnnIsmBuilder {
     id: DnnParams,
     k: Matrix2x3<f64>,
@@ -408,6 +414,7 @@ pub struct DnnIsmBuilder {
     opts: DnnIsmOptions,
     w1_0: Matrix3<f64>,
     w2_0: Matrix2<f64>,
+    e_hat_0: Vector3<f64>,
 }
 
 impl DnnIsmBuilder {
@@ -430,9 +437,30 @@ impl DnnIsmBuilder {
         self
     }
 
-    /// The controller, as [`DnnIsm::new`] builds it.
+    /// The identifier's initial state `e_hat(0)` of (13) (default zero).
+    pub fn e_hat0(mut self, e_hat0: Vector3<f64>) -> Self {
+        self.e_hat_0 = e_hat0;
+        self
+    }
+
+    /// The identifier `id` of (13)-(14) (replacing the one given to [`DnnIsm::builder`]).
+    pub fn identifier(mut self, id: DnnParams) -> Self {
+        self.id = id;
+        self
+    }
+
+    /// The switching gain `rho` of (20) (replacing the one given to [`DnnIsm::builder`]).
+    pub fn rho(mut self, rho: f64) -> Self {
+        self.rho = rho;
+        self
+    }
+
+    /// The controller.
+    #[must_use]
     pub fn build(self) -> DnnIsm {
-        DnnIsm::new(self.id, self.k, self.rho, self.opts, self.w1_0, self.w2_0)
+        let mut ctl = DnnIsm::new(self.id, self.k, self.rho, self.opts, self.w1_0, self.w2_0);
+        ctl.e_hat_0 = self.e_hat_0;
+        ctl
     }
 }
 

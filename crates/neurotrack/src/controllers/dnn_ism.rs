@@ -199,7 +199,7 @@ pub enum CMappingCfg {
 
 /// The initial weights: uniform in `w_init_range` from a ChaCha8 stream seeded by `w_init_seed`,
 /// `W1` row-major first, then `W2`.
-pub fn initial_weights(d: &DnnCfg) -> (Matrix3<f64>, Matrix2<f64>) {
+pub(crate) fn initial_weights(d: &DnnCfg) -> (Matrix3<f64>, Matrix2<f64>) {
     use rand::{Rng, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(d.w_init_seed);
     let [lo, hi] = d.w_init_range;

@@ -269,12 +269,12 @@ impl Scenario {
         };
         let (w1, w2) = initial_weights(d);
         let k = Matrix2x3::from_fn(|i, j| c.k[i][j]);
-        let mut ctl = DnnIsm::builder(id, self.rho(checked))
+        let ctl = DnnIsm::builder(id, self.rho(checked))
             .gain(k)
             .options(opts)
             .initial_weights(w1, w2)
+            .e_hat0(self.e_hat0())
             .build();
-        ctl.e_hat_0 = self.e_hat0();
         Ok((ctl, warnings))
     }
 }

@@ -9,6 +9,7 @@
 mod build;
 mod dnn;
 mod field_docs;
+pub(crate) mod paths;
 pub(crate) mod presets;
 mod robots;
 pub(crate) mod rules;
@@ -16,15 +17,17 @@ pub(crate) mod schema;
 pub(crate) mod validate;
 
 pub use crate::controllers::dnn_ism::{
-    initial_weights, CMappingCfg, DnnCfg, DnnIsmCfg, EHat0Cfg, EHat0Named, ReadingCfg, SigmoidCfg,
-    SwitchCfg, WeightsCfg,
+    CMappingCfg, DnnCfg, DnnIsmCfg, EHat0Cfg, EHat0Named, ReadingCfg, SigmoidCfg, SwitchCfg,
+    WeightsCfg,
 };
 pub use field_docs::field_doc;
+pub use paths::{MAX_PATH_BYTES, MAX_PATH_COMPONENTS};
 pub use presets::{preset_text, PRESETS};
 pub use robots::{robot_preset, RobotPreset, ROBOTS};
 pub use rules::{Checked, ScalarOrMatrix};
 pub use schema::*;
-pub use validate::{max_real_eigenvalue, ScanCache, BOUNDS_HORIZON, MAX_DURATION};
+pub(crate) use validate::ScanCache;
+pub use validate::{BOUNDS_HORIZON, MAX_DURATION};
 
 use crate::controllers::kind::ControllerKind;
 use crate::error::{Error, Result};

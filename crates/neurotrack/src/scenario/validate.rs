@@ -4,18 +4,9 @@ use super::rules::{err, Checked};
 use crate::error::Result;
 use crate::scenario::{ReferenceCfg, Scenario};
 use crate::spline::RefPath;
-use nalgebra::Matrix3;
 use neurotrack_core::reference::scan_velocities;
 use std::collections::HashMap;
 use std::sync::Mutex;
-
-/// Largest real part of the eigenvalues of a 3x3 matrix.
-pub fn max_real_eigenvalue(a: &Matrix3<f64>) -> f64 {
-    a.complex_eigenvalues()
-        .iter()
-        .map(|z| z.re)
-        .fold(f64::NEG_INFINITY, f64::max)
-}
 
 /// The longest horizon accepted, s (about 11.6 days of robot time).
 pub const MAX_DURATION: f64 = 1e6;
@@ -30,7 +21,7 @@ type Scan = (f64, f64, f64, f64);
 /// Memoised reference scans, keyed by (reference, T, dt); owned by whoever checks many scenarios
 /// (a sweep). At most 4096 entries are kept.
 #[derive(Debug, Default)]
-pub struct ScanCache {
+pub(crate) struct ScanCache {
     map: Mutex<HashMap<ScanKey, Scan>>,
 }
 
@@ -44,7 +35,7 @@ impl Scenario {
 
     /// [`Self::check`] with the reference scans memoised in `cache` (sweeps check thousands of
     /// scenarios sharing a reference).
-    pub fn check_with(&self, cache: &ScanCache) -> Result<Checked> {
+    pub(crate) fn check_with(&self, cache: &ScanCache) -> Result<Checked> {
         if !(self.duration > 0.0) {
             return Err(err("duration", "must be > 0"));
         }

@@ -62,7 +62,7 @@
 //! # Outputs
 //!
 //! * `runs.csv`: one row per run, sorted by (sample, controller order of the sweep file), columns
-//!   [`runs_csv_header`]: `sample, controller, <one column per parameter path, sorted>, status,
+//!   `sample, controller, <one column per parameter path, sorted>, status,
 //!   rms_e, max_e, iae, ise, itae, effort, tv_omega_per_s, final_e, message`. A missing metric (or
 //!   message) is an empty cell. Numbers are printed with Rust's shortest round-trip formatting
 //!   (`{:?}`: the digits of `{}`, but floats keep a `.` or an exponent), so the CSV reads back
@@ -86,22 +86,18 @@ mod shard;
 mod spec;
 mod summary;
 
+pub use crate::scenario::{MAX_PATH_BYTES, MAX_PATH_COMPONENTS};
 pub use kernel::{LaneKernel, LaneMath};
 pub use lanes::LaneWidth;
 pub use merge::{merge, merge_into, write_outputs, write_outputs_into};
 pub use meta::{LaneRecord, ShardInfo, SweepJson, SweepMeta, SWEEP_JSON_FORMAT};
-pub use params::{
-    check_path, set_path, Distribution, ParamValue, DISTRIBUTIONS, MAX_PATH_BYTES,
-    MAX_PATH_COMPONENTS, NORMAL_Z_MAX,
-};
+pub use params::{Distribution, ParamValue, DISTRIBUTIONS, NORMAL_Z_MAX};
 pub(crate) use run::{check_point, evaluate_points};
 pub use run::{run_sweep, sweep_threads, SweepOptions, SweepUser, UserFactory};
-pub use runs::{parse_runs_csv, runs_csv, runs_csv_header, RunRow, METRICS};
+pub use runs::{RunRow, METRICS};
 pub use shard::{parse_shard, shard_from_env};
 pub use spec::{MonteCarloFile, SweepDesign, SweepFile, SweepSpec};
-pub use summary::{
-    outcome_from_rows, quantile, summarize, Stats, Summary, SweepOutcome, WorstCase,
-};
+pub use summary::{summarize, Stats, Summary, SweepOutcome, WorstCase};
 
 use crate::error::Error;
 

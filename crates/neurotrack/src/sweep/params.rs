@@ -88,30 +88,10 @@ pub enum Distribution {
 /// The distribution kinds a sweep file may name.
 pub const DISTRIBUTIONS: &[&str] = &["uniform", "normal", "choice"];
 
-/// The most components of a parameter path (the deepest path of a scenario,
-/// `controllers.dnn_ism.dnn.sigma1.c.0.1`, has 7).
-pub const MAX_PATH_COMPONENTS: usize = 16;
-
-/// The longest parameter path, bytes.
-pub const MAX_PATH_BYTES: usize = 256;
-
 /// The largest `|z|` of a standard normal draw of [`Distribution::draw`]: Box-Muller with
 /// `u1 = 1 - u`, `u` a 53-bit uniform in `[0, 1)`, gives `|z| <= sqrt(-2 ln 2^-53) =
 /// sqrt(106 ln 2) = 8.5717...`; rounded up.
 pub const NORMAL_Z_MAX: f64 = 8.6;
-
-/// `Err` (a message naming the rule and the path's size) unless `path` has at most
-/// [`MAX_PATH_BYTES`] bytes and [`MAX_PATH_COMPONENTS`] components; O(length), before any edit.
-pub fn check_path(path: &str) -> std::result::Result<(), String> {
-    let components = path.bytes().filter(|b| *b == b'.').count() + 1;
-    if path.len() > MAX_PATH_BYTES || components > MAX_PATH_COMPONENTS {
-        return Err(format!(
-            "a parameter path has at most {MAX_PATH_COMPONENTS} components and {MAX_PATH_BYTES} bytes; this one has {components} components and {} bytes",
-            path.len()
-        ));
-    }
-    Ok(())
-}
 
 /// A path shortened for a field name: at most 64 characters, then `...`, with control
 /// characters escaped.
@@ -227,103 +207,9 @@ impl Distribution {
     }
 }
 
-/// Set `path` (dotted, numeric components index arrays) in `table` to `value`. Missing table keys
-/// are created; array indices must exist. A path longer than [`MAX_PATH_BYTES`] or with more
-/// than [`MAX_PATH_COMPONENTS`] components is refused before any edit ([`check_path`]).
-pub fn set_path(
-    table: &mut toml::Table,
-    path: &str,
-    value: toml::Value,
-) -> std::result::Result<(), String> {
-    check_path(path)?;
-    let parts: Vec<&str> = path.split('.').collect();
-    if parts.iter().any(|p| p.is_empty()) {
-        return Err(format!("`{}` has an empty component", printable(path)));
-    }
-    let mut cur: &mut toml::Value = match table.entry(parts[0]) {
-        toml::map::Entry::Occupied(o) => o.into_mut(),
-        toml::map::Entry::Vacant(v) if parts.len() > 1 => {
-            v.insert(toml::Value::Table(toml::Table::new()))
-        }
-        toml::map::Entry::Vacant(v) => {
-            v.insert(value);
-            return Ok(());
-        }
-    };
-    if parts.len() == 1 {
-        *cur = value;
-        return Ok(());
-    }
-    for (k, part) in parts.iter().enumerate().skip(1) {
-        let last = k + 1 == parts.len();
-        let prefix = || printable(&parts[..k].join("."));
-        cur = match cur {
-            toml::Value::Table(t) => {
-                if last {
-                    t.insert(part.to_string(), value);
-                    return Ok(());
-                }
-                t.entry(*part)
-                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
-            }
-            toml::Value::Array(a) => {
-                let len = a.len();
-                let i: usize = part.parse().map_err(|_| {
-                    let part = printable(part);
-                    format!("`{}` is an array: `{part}` must be an index", prefix())
-                })?;
-                let slot = a.get_mut(i).ok_or_else(|| {
-                    format!(
-                        "`{}` has {len} entries: index {i} is out of range",
-                        prefix()
-                    )
-                })?;
-                if last {
-                    *slot = value;
-                    return Ok(());
-                }
-                slot
-            }
-            _ => return Err(format!("`{}` is a value, not a table or array", prefix())),
-        };
-    }
-    unreachable!("the last component returns")
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Found by the sweep_toml fuzz target: a path with NUL and escape characters was echoed raw.
-    #[test]
-    fn set_path_messages_escape_control_characters() {
-        let mut t: toml::Table = "a = 1\nb = [{ c = 2.0 }]\n".parse().unwrap();
-        let v = || toml::Value::Float(0.5);
-        for path in ["[\0\0.a.\u{1b}[31m]a.", "b.\u{7}x.c", "a.\0", "b.9\u{1b}.c"] {
-            let msg = set_path(&mut t, path, v()).unwrap_err();
-            assert!(!msg.chars().any(char::is_control), "{msg:?}");
-        }
-        assert!(!short_path("x\u{1b}[2J\0").chars().any(char::is_control));
-    }
-
-    #[test]
-    fn set_path_rules() {
-        let mut t: toml::Table = "a = 1\nb = [{ c = 2.0 }]\n".parse().unwrap();
-        set_path(&mut t, "b.0.c", toml::Value::Float(3.5)).unwrap();
-        set_path(&mut t, "x.y.z", toml::Value::Integer(4)).unwrap();
-        set_path(&mut t, "a", toml::Value::Float(0.5)).unwrap();
-        assert_eq!(t["b"][0]["c"].as_float(), Some(3.5));
-        assert_eq!(t["x"]["y"]["z"].as_integer(), Some(4));
-        assert_eq!(t["a"].as_float(), Some(0.5));
-        assert!(set_path(&mut t, "b.1.c", toml::Value::Float(1.0))
-            .unwrap_err()
-            .contains("out of range"));
-        assert!(set_path(&mut t, "b.k", toml::Value::Float(1.0))
-            .unwrap_err()
-            .contains("index"));
-        assert!(set_path(&mut t, "a.q", toml::Value::Float(1.0)).is_err());
-        assert!(set_path(&mut t, "a..q", toml::Value::Float(1.0)).is_err());
-    }
 
     #[test]
     fn cells_round_trip() {

@@ -46,7 +46,7 @@ impl RunRow {
 /// The header of `runs.csv` for the given (sorted) parameter paths and requirements: `sample`,
 /// `controller`, the paths, `status`, the metrics, three columns per requirement
 /// (`NAME_margin`, `NAME_satisfied`, `NAME_t_worst`) and `message`.
-pub fn runs_csv_header(params: &[String], requirements: &[Requirement]) -> Vec<String> {
+pub(crate) fn runs_csv_header(params: &[String], requirements: &[Requirement]) -> Vec<String> {
     let mut h = vec!["sample".to_string(), "controller".to_string()];
     h.extend(params.iter().cloned());
     h.push("status".into());
@@ -57,7 +57,7 @@ pub fn runs_csv_header(params: &[String], requirements: &[Requirement]) -> Vec<S
 }
 
 /// The requirements named in a sweep.json (`what` names it in the message).
-pub fn requirements_named(names: &[String], what: &Path) -> Result<Vec<Requirement>> {
+pub(crate) fn requirements_named(names: &[String], what: &Path) -> Result<Vec<Requirement>> {
     names
         .iter()
         .map(|n| {
@@ -78,7 +78,7 @@ pub fn requirements_named(names: &[String], what: &Path) -> Result<Vec<Requireme
 }
 
 /// The bytes of `runs.csv`.
-pub fn runs_csv(
+pub(crate) fn runs_csv(
     params: &[String],
     requirements: &[Requirement],
     rows: &[RunRow],
@@ -111,18 +111,8 @@ pub fn runs_csv(
         .map_err(|err| Error::io("runs.csv", err.into_error()))
 }
 
-/// Parse `runs.csv` bytes written by [`runs_csv`]; the header must match `params` and
-/// `requirements`.
-pub fn parse_runs_csv(
-    bytes: &[u8],
-    params: &[String],
-    requirements: &[Requirement],
-    what: &Path,
-) -> Result<Vec<RunRow>> {
-    parse_runs_from(bytes, params, requirements, what)
-}
-
-/// [`parse_runs_csv`] from a reader (streamed: only one record is held at a time besides the
+/// Parse `runs.csv` written by [`runs_csv`] from a reader (the header must match `params` and
+/// `requirements`; streamed: only one record is held at a time besides the
 /// rows); the rows are reserved fallibly, so a table too large for the memory available is
 /// refused with an error naming `what`, never an abort.
 pub(super) fn parse_runs_from<R: std::io::Read>(
@@ -237,5 +227,36 @@ fn parse_metric(cell: &str, name: &str) -> std::result::Result<Option<f64>, Stri
             "field `{name}` = `{}` is not a number",
             printable(cell)
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controllers::ControllerKind;
+
+    /// A NaN or inf metric is written as an empty cell, never as `NaN`/`inf`.
+    #[test]
+    fn non_finite_metrics_are_empty_cells() {
+        let mut metrics = [None; N_METRICS];
+        metrics[0] = Some(f64::NAN);
+        metrics[1] = Some(f64::INFINITY);
+        metrics[2] = Some(1.0);
+        let row = RunRow {
+            sample: 0,
+            controller: ControllerKind::C30.into(),
+            params: vec![],
+            status: RunStatus::Diverged,
+            metrics,
+            message: None,
+            requirements: Default::default(),
+        };
+        let csv = String::from_utf8(runs_csv(&[], &[], &[row]).unwrap()).unwrap();
+        let line = csv.lines().nth(1).unwrap();
+        assert!(
+            !line.to_lowercase().contains("nan") && !line.contains("inf"),
+            "{line}"
+        );
+        assert!(line.contains(",,1.0,"), "{line}");
     }
 }

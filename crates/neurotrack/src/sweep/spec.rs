@@ -2,9 +2,10 @@
 
 use super::cfg_err;
 use super::meta::{SweepMeta, SWEEP_JSON_FORMAT};
-use super::params::{check_path, set_path, short_path, Distribution, ParamValue};
+use super::params::{short_path, Distribution, ParamValue};
 use crate::controllers::ControllerKind;
 use crate::error::{Error, Result};
+use crate::scenario::paths::{check_path, set_path};
 use crate::scenario::Scenario;
 use neurotrack_core::Requirement;
 use serde::{Deserialize, Serialize};

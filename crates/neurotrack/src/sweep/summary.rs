@@ -37,7 +37,7 @@ pub struct Stats {
 
 /// The `p`-quantile (`0 <= p <= 1`) of values sorted ascending, by linear interpolation (see
 /// [`Stats`]); `None` for no values.
-pub fn quantile(sorted: &[f64], p: f64) -> Option<f64> {
+pub(crate) fn quantile(sorted: &[f64], p: f64) -> Option<f64> {
     let n = sorted.len();
     if n == 0 {
         return None;
@@ -206,7 +206,7 @@ fn sort_rows(rows: &mut [RunRow], controllers: &[ControllerId]) {
 }
 
 /// Build an outcome from rows (sorts them and computes the summaries).
-pub fn outcome_from_rows(
+pub(crate) fn outcome_from_rows(
     meta: SweepMeta,
     shard: (usize, usize),
     mut rows: Vec<RunRow>,
