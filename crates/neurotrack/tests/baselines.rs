@@ -51,8 +51,8 @@ fn names_descriptions_and_sections() {
         assert!(ControllerKind::ALL.contains(&k));
         assert!(k.description().contains("extension"), "{k}");
     }
-    assert_eq!(ControllerKind::Fosm.section(), "fosm");
-    assert_eq!(ControllerKind::ApproxLin.section(), "approx_lin");
+    assert_eq!(ControllerKind::Fosm.section().as_str(), "fosm");
+    assert_eq!(ControllerKind::ApproxLin.section().as_str(), "approx_lin");
     let msg = "approxlin"
         .parse::<ControllerKind>()
         .unwrap_err()

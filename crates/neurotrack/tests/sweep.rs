@@ -235,6 +235,36 @@ duration = 2.0
         .as_deref()
         .unwrap()
         .contains("controllers.c30.kx"));
+    // Two sections broken at once: each invalidates only its own controller, with its message.
+    let s = spec(
+        r#"
+name = "two"
+base = "paper"
+controllers = ["c30", "kanayama", "super-twisting"]
+duration = 0.5
+[grid]
+"controllers.c30.kx" = [-1.0]
+"controllers.kanayama.ky" = [-2.0]
+"#,
+    );
+    let o = run(&s, 1, None);
+    let got: Vec<(&str, &str, bool)> = o
+        .rows
+        .iter()
+        .map(|r| {
+            let msg = r.message.as_deref().unwrap_or("");
+            let own = msg.contains(&format!("controllers.{}.", r.controller.as_str()));
+            (r.controller.as_str(), r.status.as_str(), own)
+        })
+        .collect();
+    assert_eq!(
+        got,
+        [
+            ("c30", "invalid", true),
+            ("kanayama", "invalid", true),
+            ("super-twisting", "ok", false)
+        ]
+    );
 }
 
 #[test]

@@ -96,16 +96,18 @@ impl ControllerKind {
     }
 
     /// The `controllers.<section>` table of a scenario holding its parameters.
-    pub const fn section(self) -> &'static str {
+    pub const fn section(self) -> Section {
         match self {
-            ControllerKind::DnnIsm | ControllerKind::DnnIsmBl | ControllerKind::Ism => "dnn_ism",
-            ControllerKind::C30 => "c30",
-            ControllerKind::Kanayama => "kanayama",
-            ControllerKind::SuperTwisting => "super_twisting",
-            ControllerKind::Fosm => "fosm",
-            ControllerKind::ApproxLin => "approx_lin",
-            ControllerKind::Rpp => "rpp",
-            ControllerKind::Mpc => "mpc",
+            ControllerKind::DnnIsm | ControllerKind::DnnIsmBl | ControllerKind::Ism => {
+                Section::DnnIsm
+            }
+            ControllerKind::C30 => Section::C30,
+            ControllerKind::Kanayama => Section::Kanayama,
+            ControllerKind::SuperTwisting => Section::SuperTwisting,
+            ControllerKind::Fosm => Section::Fosm,
+            ControllerKind::ApproxLin => Section::ApproxLin,
+            ControllerKind::Rpp => Section::Rpp,
+            ControllerKind::Mpc => Section::Mpc,
         }
     }
 
@@ -121,6 +123,63 @@ impl ControllerKind {
     pub fn known() -> String {
         let names: Vec<&str> = Self::ALL.iter().map(|k| k.as_str()).collect();
         names.join(", ")
+    }
+}
+
+/// A `controllers.<section>` table of a scenario: the parameters of one or more controllers
+/// (`dnn-ism`, `dnn-ism-bl` and `ism` share `dnn_ism`). Its name is the key of
+/// [`ControllersCfg`](crate::scenario::ControllersCfg)'s field (a test ties the two).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Section {
+    /// `controllers.dnn_ism`.
+    DnnIsm,
+    /// `controllers.c30`.
+    C30,
+    /// `controllers.kanayama`.
+    Kanayama,
+    /// `controllers.super_twisting`.
+    SuperTwisting,
+    /// `controllers.fosm`.
+    Fosm,
+    /// `controllers.approx_lin`.
+    ApproxLin,
+    /// `controllers.rpp`.
+    Rpp,
+    /// `controllers.mpc`.
+    Mpc,
+}
+
+impl Section {
+    /// Every section, in the order of [`ControllerKind::ALL`].
+    pub const ALL: [Section; 8] = [
+        Section::DnnIsm,
+        Section::C30,
+        Section::Kanayama,
+        Section::SuperTwisting,
+        Section::Fosm,
+        Section::ApproxLin,
+        Section::Rpp,
+        Section::Mpc,
+    ];
+
+    /// The table's key under `controllers` (`dnn_ism`, `c30`, ...).
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Section::DnnIsm => "dnn_ism",
+            Section::C30 => "c30",
+            Section::Kanayama => "kanayama",
+            Section::SuperTwisting => "super_twisting",
+            Section::Fosm => "fosm",
+            Section::ApproxLin => "approx_lin",
+            Section::Rpp => "rpp",
+            Section::Mpc => "mpc",
+        }
+    }
+}
+
+impl std::fmt::Display for Section {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
     }
 }
 

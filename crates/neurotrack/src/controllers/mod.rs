@@ -16,7 +16,7 @@ pub(crate) mod reporting;
 mod user;
 
 pub(crate) use kind::edit_distance;
-pub use kind::{unknown_controller, ControllerKind};
+pub use kind::{unknown_controller, ControllerKind, Section};
 pub use reporting::{MpcReport, Reporting, SigmoidReport};
 
 pub use mpc::{Mpc, MpcLimits, MpcParams, MAX_HORIZON};
@@ -65,7 +65,7 @@ pub fn build<V: WithController>(
 /// The FOSM controller of `scn`, validated (its gains, and the discrete stability of the held
 /// input at `scn.dt`).
 pub fn fosm(scn: &Scenario) -> Result<Fosm> {
-    let table = ControllerKind::Fosm.section();
+    let table = Section::Fosm;
     let f = scn.controllers.fosm;
     f.validate(scn.dt).map_err(|e| param_error(table, e))?;
     check_gains(table, &[("k1", f.k1), ("k2", f.k2), ("beta", f.beta)])?;
@@ -76,8 +76,7 @@ pub fn fosm(scn: &Scenario) -> Result<Fosm> {
 /// The Regulated Pure Pursuit controller of `scn` on its reference's path, validated.
 pub fn rpp(scn: &Scenario) -> Result<Rpp<crate::RefPath>> {
     let p = scn.controllers.rpp;
-    p.validate()
-        .map_err(|e| param_error(ControllerKind::Rpp.section(), e))?;
+    p.validate().map_err(|e| param_error(Section::Rpp, e))?;
     Ok(Rpp::new(p, scn.path()?))
 }
 
@@ -85,8 +84,7 @@ pub fn rpp(scn: &Scenario) -> Result<Rpp<crate::RefPath>> {
 /// constraints, validated.
 pub fn mpc(scn: &Scenario) -> Result<Mpc<crate::RefPath>> {
     let p = scn.controllers.mpc;
-    p.validate()
-        .map_err(|e| param_error(ControllerKind::Mpc.section(), e))?;
+    p.validate().map_err(|e| param_error(Section::Mpc, e))?;
     let limits = match scn.robot_cfg()? {
         None => MpcLimits::NONE,
         Some(r) => {
@@ -143,7 +141,7 @@ pub const MAX_GAIN: f64 = crate::limits::MAX_PARAMETER_MAGNITUDE;
 
 /// `Err` naming `controllers.<table>.<field>` unless every gain is in
 /// `[MIN_GAIN, MAX_GAIN]` ([`MIN_GAIN`], [`MAX_GAIN`]).
-pub(crate) fn check_gains(table: &str, gains: &[(&str, f64)]) -> Result<()> {
+pub(crate) fn check_gains(table: impl std::fmt::Display, gains: &[(&str, f64)]) -> Result<()> {
     for (field, g) in gains {
         if !(MIN_GAIN..=MAX_GAIN).contains(g) {
             return Err(Error::config(
@@ -155,29 +153,36 @@ pub(crate) fn check_gains(table: &str, gains: &[(&str, f64)]) -> Result<()> {
     Ok(())
 }
 
-/// The meaningful range of the gains of the laws whose rules depend on nothing else: `c30`,
-/// `kanayama`, `super_twisting` ([`check_gains`]; `k_lin` is 0 or in the range).
-pub(crate) fn check_gain_ranges(c: &crate::scenario::ControllersCfg) -> Result<()> {
-    let m = &c.c30;
-    check_gains("c30", &[("kx", m.kx), ("ky", m.ky), ("ktheta", m.ktheta)])?;
-    let k = &c.kanayama;
-    check_gains(
-        "kanayama",
-        &[("kx", k.kx), ("ky", k.ky), ("ktheta", k.ktheta)],
-    )?;
-    let s = &c.super_twisting;
-    check_gains(
-        "super_twisting",
-        &[("k1", s.k1), ("k2", s.k2), ("k3", s.k3)],
-    )?;
-    if s.k_lin != 0.0 {
-        check_gains("super_twisting", &[("k_lin", s.k_lin)])?;
+/// The meaningful range of the gains of section `section` when its law's rules depend on nothing
+/// else: `c30`, `kanayama`, `super_twisting` ([`check_gains`]; `k_lin` is 0 or in the range);
+/// `Ok` for the other sections (checked when their controller is built).
+pub(crate) fn check_gain_range(
+    c: &crate::scenario::ControllersCfg,
+    section: Section,
+) -> Result<()> {
+    match section {
+        Section::C30 => {
+            let m = &c.c30;
+            check_gains(section, &[("kx", m.kx), ("ky", m.ky), ("ktheta", m.ktheta)])
+        }
+        Section::Kanayama => {
+            let k = &c.kanayama;
+            check_gains(section, &[("kx", k.kx), ("ky", k.ky), ("ktheta", k.ktheta)])
+        }
+        Section::SuperTwisting => {
+            let s = &c.super_twisting;
+            check_gains(section, &[("k1", s.k1), ("k2", s.k2), ("k3", s.k3)])?;
+            if s.k_lin != 0.0 {
+                check_gains(section, &[("k_lin", s.k_lin)])?;
+            }
+            Ok(())
+        }
+        _ => Ok(()),
     }
-    Ok(())
 }
 
 /// A core parameter error as a scenario error naming `controllers.<table>.<field>` and the rule.
-pub(crate) fn param_error(table: &str, e: InvalidParam) -> Error {
+pub(crate) fn param_error(table: impl std::fmt::Display, e: InvalidParam) -> Error {
     Error::config(format!("controllers.{table}.{}", e.field), e.rule)
 }
 

@@ -2,7 +2,7 @@
 
 use super::rules::one;
 use crate::controllers::dnn_ism::DnnIsmCfg;
-use crate::controllers::{param_error, ControllerKind};
+use crate::controllers::{param_error, ControllerKind, Section};
 use crate::error::Result;
 use neurotrack_core::controllers::{ApproxLin, Fosm, Kanayama, Maghenem, RppParams, SuperTwisting};
 use neurotrack_core::InvalidParam;
@@ -543,37 +543,66 @@ impl Default for ControllersCfg {
 impl ControllersCfg {
     /// Replace the section `kind` uses by its defaults.
     pub fn reset(&mut self, kind: ControllerKind) {
-        match kind {
-            ControllerKind::DnnIsm | ControllerKind::DnnIsmBl | ControllerKind::Ism => {
-                self.dnn_ism = Default::default()
-            }
-            ControllerKind::C30 => self.c30 = Maghenem::paper(),
-            ControllerKind::Kanayama => self.kanayama = Default::default(),
-            ControllerKind::SuperTwisting => self.super_twisting = Default::default(),
-            ControllerKind::Fosm => self.fosm = Default::default(),
-            ControllerKind::ApproxLin => self.approx_lin = Default::default(),
-            ControllerKind::Rpp => self.rpp = Default::default(),
-            ControllerKind::Mpc => self.mpc = Default::default(),
+        self.reset_section(kind.section());
+    }
+
+    /// Replace section `section` by its defaults.
+    pub fn reset_section(&mut self, section: Section) {
+        match section {
+            Section::DnnIsm => self.dnn_ism = Default::default(),
+            Section::C30 => self.c30 = Maghenem::paper(),
+            Section::Kanayama => self.kanayama = Default::default(),
+            Section::SuperTwisting => self.super_twisting = Default::default(),
+            Section::Fosm => self.fosm = Default::default(),
+            Section::ApproxLin => self.approx_lin = Default::default(),
+            Section::Rpp => self.rpp = Default::default(),
+            Section::Mpc => self.mpc = Default::default(),
         }
     }
 
-    /// Validate the parameters of the controllers that carry a core `validate()` depending on
-    /// nothing else, and the meaningful range of their gains ([`crate::controllers::MIN_GAIN`],
-    /// [`crate::controllers::MAX_GAIN`]); the error names `controllers.<section>.<field>`.
-    /// (The DNN + ISM, `fosm` and `approx-lin` sections are validated when they are built:
-    /// their rules depend on the scenario's `dt` and reference.)
+    /// Validate every section's rules that depend on nothing else ([`Self::validate_section`]).
     pub fn validate(&self) -> Result<()> {
-        let named = |kind: ControllerKind, r: std::result::Result<(), InvalidParam>| {
-            r.map_err(|e| param_error(kind.section(), e))
+        Section::ALL
+            .into_iter()
+            .try_for_each(|s| self.validate_section(s))
+    }
+
+    /// Validate section `section` when its controller carries a core `validate()` depending on
+    /// nothing else (`c30`, `kanayama`, `super_twisting`, `rpp`, `mpc`), with the meaningful
+    /// range of its gains ([`crate::controllers::MIN_GAIN`], [`crate::controllers::MAX_GAIN`]);
+    /// the error names `controllers.<section>.<field>`. (The DNN + ISM, `fosm` and `approx_lin`
+    /// sections are validated when their controller is built: their rules depend on the
+    /// scenario's `dt` and reference.)
+    pub fn validate_section(&self, section: Section) -> Result<()> {
+        let r: std::result::Result<(), InvalidParam> = match section {
+            Section::C30 => self.c30.validate(),
+            Section::Kanayama => self.kanayama.validate(),
+            Section::SuperTwisting => self.super_twisting.validate(),
+            Section::Rpp => self.rpp.validate(),
+            Section::Mpc => self.mpc.validate(),
+            Section::DnnIsm | Section::Fosm | Section::ApproxLin => Ok(()),
         };
-        named(ControllerKind::C30, self.c30.validate())?;
-        named(ControllerKind::Kanayama, self.kanayama.validate())?;
-        named(
-            ControllerKind::SuperTwisting,
-            self.super_twisting.validate(),
-        )?;
-        named(ControllerKind::Rpp, self.rpp.validate())?;
-        named(ControllerKind::Mpc, self.mpc.validate())?;
-        crate::controllers::check_gain_ranges(self)
+        r.map_err(|e| param_error(section, e))?;
+        crate::controllers::check_gain_range(self, section)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // The sections' names are the keys of the `controllers` table (a misspelt name in either
+    // place fails here), and every kind's section is one of them.
+    #[test]
+    fn section_names_are_the_controllers_tables_keys() {
+        let t = toml::Value::try_from(ControllersCfg::default()).unwrap();
+        let mut keys: Vec<&str> = t.as_table().unwrap().keys().map(String::as_str).collect();
+        keys.sort_unstable();
+        let mut names: Vec<&str> = Section::ALL.iter().map(|s| s.as_str()).collect();
+        names.sort_unstable();
+        assert_eq!(keys, names);
+        for k in ControllerKind::ALL {
+            assert!(Section::ALL.contains(&k.section()), "{k}");
+        }
     }
 }

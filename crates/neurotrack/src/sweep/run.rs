@@ -9,7 +9,7 @@ use super::runs::RunRow;
 use super::shard::check_shard;
 use super::spec::SweepSpec;
 use super::summary::{outcome_from_rows, SweepOutcome};
-use crate::controllers::{ControllerId, ControllerKind, UserController};
+use crate::controllers::{ControllerId, ControllerKind, Section, UserController};
 use crate::error::{Error, Result};
 use crate::limits;
 use crate::progress::Progress;
@@ -135,7 +135,7 @@ struct Checks {
     /// The checks of everything but the failed controller sections.
     checked: Checked,
     /// Failed sections: (section, message).
-    failed: Vec<(&'static str, String)>,
+    failed: Vec<(Section, String)>,
 }
 
 impl Checks {
@@ -148,36 +148,26 @@ impl Checks {
 }
 
 /// [`Scenario::check`], but a rule broken inside `controllers.<section>` (e.g. a non-positive
-/// gain) invalidates only the controllers that use that section: the check is repeated with the
-/// section replaced by its default, and the others run. Any other broken rule (e.g. Assumption 1)
-/// invalidates the whole sample. (The DNN + ISM rules, e.g. its initial barrier condition, are
-/// checked when the controller is built, so they make only that run `invalid`.)
+/// gain) invalidates only the controllers that use that section: each section is validated on
+/// its own ([`ControllersCfg::validate_section`](crate::scenario::ControllersCfg::validate_section)),
+/// a failed one is replaced by its default, and the scenario is then checked as a whole. Any
+/// other broken rule (e.g. Assumption 1) invalidates the whole sample. (The DNN + ISM rules,
+/// e.g. its initial barrier condition, are checked when the controller is built, so they make
+/// only that run `invalid`.)
 fn check_per_controller(scn: &Scenario, cache: &ScanCache) -> Result<Checks> {
     // O(1) before the reference scan: a sample's duration / dt must be a whole number of steps
     // within the cap per run.
     crate::runner::check_steps(scn)?;
     let mut probe = scn.clone();
-    let mut failed: Vec<(&'static str, String)> = Vec::new();
-    loop {
-        let e = match probe.check_with(cache) {
-            Ok(checked) => return Ok(Checks { checked, failed }),
-            Err(e) => e,
-        };
-        let kind = match &e {
-            Error::Config { field, .. } => ControllerKind::ALL.iter().copied().find(|k| {
-                field
-                    .strip_prefix("controllers.")
-                    .and_then(|f| f.strip_prefix(k.section()))
-                    .is_some_and(|rest| rest.is_empty() || rest.starts_with('.'))
-            }),
-            _ => None,
-        };
-        let Some(kind) = kind.filter(|k| !failed.iter().any(|(f, _)| *f == k.section())) else {
-            return Err(e);
-        };
-        failed.push((kind.section(), e.to_string()));
-        probe.controllers.reset(kind);
+    let mut failed: Vec<(Section, String)> = Vec::new();
+    for section in Section::ALL {
+        if let Err(e) = probe.controllers.validate_section(section) {
+            failed.push((section, e.to_string()));
+            probe.controllers.reset_section(section);
+        }
     }
+    let checked = probe.check_with(cache)?;
+    Ok(Checks { checked, failed })
 }
 
 /// A controller of a sweep: a built-in kind (in lanes where it can) or a user controller.
