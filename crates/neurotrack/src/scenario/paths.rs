@@ -9,9 +9,10 @@ use crate::scenario::Scenario;
 impl Scenario {
     /// Set fields by dotted path (`"disturbance.d2.offset"`, `"controllers.dnn_ism.k.0.1"`:
     /// numeric components index arrays), then parse and validate the result as a scenario file
-    /// is: unknown keys, types and finiteness, then [`Scenario::check`]. The edits are applied in
+    /// is: unknown keys, types and finiteness, then, in `run`'s order, the step count
+    /// ([`check_steps`](crate::check_steps)) and [`Scenario::check`]. The edits are applied in
     /// order; each path is bounded ([`MAX_PATH_BYTES`], [`MAX_PATH_COMPONENTS`]) before any edit.
-    /// On error `self` is unchanged, and the error's field is the path.
+    /// On error `self` is unchanged; a path that cannot be set is an error whose field is the path.
     ///
     /// ```
     /// # use neurotrack::Scenario;
@@ -38,6 +39,8 @@ impl Scenario {
                 .map_err(|rule| Error::config(printable(path), rule))?;
         }
         let new = Scenario::from_table(table, "scenario")?;
+        // In `run`'s order: the step count (O(1)) first, then the scenario's rules.
+        crate::runner::check_steps(&new)?;
         new.check()?;
         *self = new;
         Ok(())
