@@ -152,26 +152,41 @@ pub fn design(scn: &Scenario) -> Result<ScenarioDesign> {
     }
     let mut notes = Vec::new();
     let (s1, s2) = scn.sigmoids()?;
-    let computed_q = match (s1.sup_norm_sq(), s2.lipschitz_sq()) {
+    let (sup1, lip2) = (s1.sup_norm_sq(), s2.lipschitz_sq());
+    let computed_q = match (sup1, lip2) {
         (Some(a), Some(b)) => Some(a + b),
         _ => None,
     };
+    // Which of the two terms of q does not exist (a sigmoid with a pole), for the messages.
+    let missing = match (sup1, lip2) {
+        (None, None) => {
+            "sigma1 and sigma2 have poles, so sigma1^+ and L_sigma2 (eq. (12)) do not exist"
+                .to_string()
+        }
+        (None, Some(b)) => {
+            format!("sigma1 has poles, so sigma1^+ (eq. (12)) does not exist (L_sigma2 = {b:.3e})")
+        }
+        (Some(a), None) => {
+            format!("sigma2 has poles, so L_sigma2 (eq. (12)) does not exist (sigma1^+ = {a:.3e})")
+        }
+        (Some(_), Some(_)) => String::new(),
+    };
     let q = match (cfg.q, computed_q) {
         (Some(q), Some(c)) => {
-            notes.push(format!("q = {q} from [design] (the sigmoids give sigma1^+ + L_sigma2 = {c:.4e})"));
+            notes.push(format!(
+                "q = {q} from [design] (the sigmoids give sigma1^+ + L_sigma2 = {c:.4e})"
+            ));
             q
         }
         (Some(q), None) => {
-            notes.push(format!(
-                "the sigmoids have poles, so sigma1^+ and L_sigma2 (eq. (12)) do not exist; q = {q} is taken from [design] q"
-            ));
+            notes.push(format!("{missing}; q = {q} is taken from [design] q"));
             q
         }
         (None, Some(c)) => c,
         (None, None) => {
             return Err(Error::config(
                 "design.q",
-                "the sigmoids have poles, so sigma1^+ and L_sigma2 (eq. (12)) do not exist: give q explicitly or use pole-free sigmoids",
+                format!("{missing}: give q explicitly or use pole-free sigmoids"),
             ))
         }
     };

@@ -167,7 +167,7 @@ pub fn design_html(json: &serde_json::Value, notes: &[String]) -> String {
     s += "<h3>Inequality (15): P</h3>\n";
     if ric["status"] == "solved" {
         s += &format!(
-            "<p>With r = W1⁺ + W2⁺ = {}, q = {} and α = {}, the minimal-trace P is</p>{}<p>smallest eigenvalue {}, largest eigenvalue of the LMI residual {} (must be ≤ 0), solved in {} ms.</p>\n",
+            "<p>With r = W1⁺ + W2⁺ = {}, q = {} and α = {}, the minimal-trace P is</p>{}<p>smallest eigenvalue {}, largest eigenvalue of the LMI residual {} (&lt; 0: strictly feasible), solved in {} ms.</p>\n",
             sig4(&ric["r"]), sig4(&ric["q"]), sig4(&ric["alpha"]),
             matrix_html(&ric["P"]),
             sig4(&ric["min_eig_P"]), sig4(&ric["max_eig_residual"]), sig4(&ric["solve_ms"]),
@@ -194,7 +194,7 @@ pub fn design_html(json: &serde_json::Value, notes: &[String]) -> String {
     s += "</table>\n<h3>Theorem 2: K</h3>\n";
     if th["status"] == "solved" {
         s += &format!(
-            "<p>The designed gain (u0 = K e) is</p>{}<p>with ‖K‖₂ = {}, decay rate μ = {}, largest eigenvalue of Ω {} (must be ≤ 0), largest real part of the closed loop {}, solved in {} ms. The largest μ for which Ω ≤ 0 is feasible: {}.</p>\n",
+            "<p>The designed gain (u0 = K e) is</p>{}<p>with ‖K‖₂ = {}, decay rate μ = {}, largest eigenvalue of Ω {} (&lt; 0: strictly feasible), largest real part of the closed loop {}, solved in {} ms. The largest μ for which Ω &lt; 0 is feasible: {}.</p>\n",
             matrix_html(&th["K"]),
             sig4(&th["k_norm"]), sig4(&th["mu"]), sig4(&th["max_eig_residual"]),
             sig4(&th["closed_loop_max_re"]), sig4(&th["solve_ms"]),
@@ -206,7 +206,7 @@ pub fn design_html(json: &serde_json::Value, notes: &[String]) -> String {
             html_escape(th["message"].as_str().unwrap_or("not solved"))
         );
     }
-    s += "<table><tr><th>the paper's K checked against Ω ≤ 0</th><th>admissible</th><th>largest μ</th><th>largest real part of the closed loop</th></tr>\n";
+    s += "<table><tr><th>the paper's K checked against Ω &lt; 0</th><th>admissible</th><th>largest μ</th><th>largest real part of the closed loop</th></tr>\n";
     for (name, label) in [
         ("u0_plus_K", "u0 = +K e (as printed)"),
         ("u0_minus_K", "u0 = −K e (working reading)"),
