@@ -453,21 +453,37 @@ pub(crate) fn sig4(x: f64) -> String {
     }
 }
 
-/// A matrix of a design JSON (an array of rows) with 4 significant digits, one row per line.
+/// The relative size below which an entry of a designed matrix is solver noise: shown as `0` in
+/// the text and HTML reports (the JSON keeps the solver's value).
+pub(crate) const NOISE: f64 = 1e-9;
+
+/// A matrix of a design JSON (an array of rows) with 4 significant digits, one row per line; an
+/// entry below [`NOISE`] times the largest magnitude is shown as `0`.
 fn matrix_text(v: Option<&Value>, indent: &str) -> String {
     let Some(rows) = v.and_then(Value::as_array) else {
         return format!("{indent}-\n");
     };
+    let nums = |r: &Value| -> Vec<Option<f64>> {
+        r.as_array()
+            .map(|r| r.iter().map(Value::as_f64).collect())
+            .unwrap_or_default()
+    };
+    let scale = rows
+        .iter()
+        .flat_map(nums)
+        .flatten()
+        .fold(0.0f64, |a, x| a.max(x.abs()));
     let cells: Vec<Vec<String>> = rows
         .iter()
         .map(|r| {
-            r.as_array()
-                .map(|r| {
-                    r.iter()
-                        .map(|x| x.as_f64().map_or("-".into(), sig4))
-                        .collect()
+            nums(r)
+                .into_iter()
+                .map(|x| match x {
+                    Some(x) if x.abs() < NOISE * scale => "0".into(),
+                    Some(x) => sig4(x),
+                    None => "-".into(),
                 })
-                .unwrap_or_default()
+                .collect()
         })
         .collect();
     let width = cells.iter().flatten().map(String::len).max().unwrap_or(1);
@@ -545,10 +561,18 @@ pub fn text(d: &ScenarioDesign) -> String {
         );
         s += "  K (u0 = K e) =\n";
         s += &matrix_text(get("/theorem2/K"), "    ");
+        let cap = crate::report::on_cap(
+            get("/theorem2/k_norm").and_then(Value::as_f64),
+            get("/theorem2/k_max").and_then(Value::as_f64),
+        );
         s += &format!(
-            "  mu = {}, ||K||_2 = {}, closed-loop max Re = {}, max eig of the LMI residual = {}\n",
+            "  mu = {}, ||K||_2 = {}{}, closed-loop max Re = {}, max eig of the LMI residual = {}\n",
             num_text(get("/theorem2/mu")),
             num_text(get("/theorem2/k_norm")),
+            cap.map_or(String::new(), |c| format!(
+                " (on its cap k_max = {}: limited by the cap, not by the LMIs)",
+                sig4(c)
+            )),
             num_text(get("/theorem2/closed_loop_max_re")),
             num_text(get("/theorem2/max_eig_residual")),
         );

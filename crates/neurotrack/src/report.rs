@@ -121,20 +121,40 @@ pub(crate) fn sig4(v: &serde_json::Value) -> String {
     }
 }
 
-/// A matrix (JSON rows) as an HTML table with 4 significant digits.
+/// A matrix (JSON rows) as an HTML table with 4 significant digits; an entry below
+/// [`crate::design::NOISE`] times the largest magnitude is solver noise and shown as `0`.
 fn matrix_html(m: &serde_json::Value) -> String {
     let Some(rows) = m.as_array() else {
         return "-".into();
     };
+    let cells = |r: &serde_json::Value| r.as_array().cloned().unwrap_or_default();
+    let scale = rows
+        .iter()
+        .flat_map(cells)
+        .filter_map(|v| v.as_f64())
+        .fold(0.0f64, |a, x| a.max(x.abs()));
     let mut s = String::from("<table class=\"matrix\">");
     for r in rows {
         s += "<tr>";
-        for v in r.as_array().map(Vec::as_slice).unwrap_or(&[]) {
-            s += &format!("<td>{}</td>", sig4(v));
+        for v in cells(r) {
+            let noise = v
+                .as_f64()
+                .is_some_and(|x| x.abs() < crate::design::NOISE * scale);
+            let shown = if noise { "0".to_string() } else { sig4(&v) };
+            s += &format!("<td>{shown}</td>");
         }
         s += "</tr>";
     }
     s + "</table>"
+}
+
+/// `", on its cap k_max = ..."` when the designed `||K||_2` sits on the configured cap (to a
+/// relative 1e-6), else nothing.
+pub(crate) fn on_cap(k_norm: Option<f64>, k_max: Option<f64>) -> Option<f64> {
+    match (k_norm, k_max) {
+        (Some(n), Some(c)) if (n - c).abs() <= 1e-6 * c.abs() => Some(c),
+        _ => None,
+    }
 }
 
 fn verdict(ok: Option<bool>) -> &'static str {
@@ -194,9 +214,14 @@ pub fn design_html(json: &serde_json::Value, notes: &[String]) -> String {
     s += "</table>\n<h3>Theorem 2: K</h3>\n";
     if th["status"] == "solved" {
         s += &format!(
-            "<p>The designed gain (u0 = K e) is</p>{}<p>with ‖K‖₂ = {}, decay rate μ = {}, largest eigenvalue of Ω {} (&lt; 0: strictly feasible), largest real part of the closed loop {}, solved in {} ms. The largest μ for which Ω &lt; 0 is feasible: {}.</p>\n",
+            "<p>The designed gain (u0 = K e) is</p>{}<p>with ‖K‖₂ = {}{}, decay rate μ = {}, largest eigenvalue of Ω {} (&lt; 0: strictly feasible), largest real part of the closed loop {}, solved in {} ms. The largest μ for which Ω &lt; 0 is feasible: {}.</p>\n",
             matrix_html(&th["K"]),
-            sig4(&th["k_norm"]), sig4(&th["mu"]), sig4(&th["max_eig_residual"]),
+            sig4(&th["k_norm"]),
+            on_cap(th["k_norm"].as_f64(), th["k_max"].as_f64()).map_or(String::new(), |c| format!(
+                " (on its cap k_max = {}: the design is limited by the cap, not by the LMIs)",
+                sig4(&serde_json::json!(c))
+            )),
+            sig4(&th["mu"]), sig4(&th["max_eig_residual"]),
             sig4(&th["closed_loop_max_re"]), sig4(&th["solve_ms"]),
             sig4(g(&["theorem2_max_mu"])),
         );
