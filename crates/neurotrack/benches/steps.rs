@@ -6,7 +6,7 @@
 //!   [`neurotrack::run`], without and with the kept time series.
 //!
 //! Run: `cargo bench -p neurotrack --bench steps` (see docs/performance.md).
-//! A 100-run sweep benchmark is to be added here by the lead (not yet written).
+//! Sweeps are benchmarked in `benches/sweep.rs`, the lane kernels in `benches/lanes.rs`.
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
