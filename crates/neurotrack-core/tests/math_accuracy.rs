@@ -353,3 +353,34 @@ fn the_platform_libm_agrees_to_about_an_ulp() {
         );
     }
 }
+
+#[test]
+fn sin_cos_are_fdlibms_bits_as_the_libm_crate_computes_them() {
+    // The `libm` crate is a port of musl's fdlibm: the same reduction (`__rem_pio2`: rounds of
+    // 33 + 33 + 33 bits of pi/2, each taken only where the previous one cancelled) and the same
+    // kernels, with no fused multiply-add. So it is an independent implementation of the very
+    // algorithm `sin_cos` ports, and the two agree bit for bit; a change to the reduction's
+    // rounds (even one that is more accurate) shows here. One difference by design: for
+    // |x| <= pi/4 (no reduction, tail y = 0) musl's `__sin` takes the shorter `iy = 0` form
+    // `x + v (S1 + z r)`, while `sin_cos` always evaluates the form with the tail, so `sin` is
+    // compared where a reduction happens.
+    let xs = grid(-1e5, 1e5, 200_000, 11)
+        .chain(grid(-40.0, 40.0, 100_000, 12))
+        .chain(near_multiples_of_pio2(2_000));
+    let mut differ = 0;
+    let mut first = None;
+    for x in xs {
+        let (s, c) = sin_cos(x);
+        let reduced = x.abs() > core::f64::consts::FRAC_PI_4;
+        if (reduced && s.to_bits() != libm::sin(x).to_bits())
+            || c.to_bits() != libm::cos(x).to_bits()
+        {
+            differ += 1;
+            first.get_or_insert(x);
+        }
+    }
+    assert_eq!(
+        differ, 0,
+        "{differ} points differ from libm's bits, the first at x = {first:?}"
+    );
+}
