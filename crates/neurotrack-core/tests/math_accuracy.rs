@@ -109,6 +109,19 @@ fn grid(lo: f64, hi: f64, n: usize, seed: u64) -> impl Iterator<Item = f64> {
     (0..n).map(move |_| s.uniform(lo, hi))
 }
 
+/// Points a relative 2^-18 ... 2^-46 from multiples of pi/2: the reduction's first round
+/// cancels more than 16 bits there and its second round is taken, but not its third (which
+/// [`near_multiples_of_pio2`]'s points, a few ulps away, always take).
+fn between_multiples_of_pio2(n: usize) -> impl Iterator<Item = f64> {
+    (1..=n).flat_map(|k| {
+        let m = k as f64 * core::f64::consts::FRAC_PI_2;
+        [18, 25, 32, 39, 46].into_iter().flat_map(move |e| {
+            let d = 2f64.powi(-e);
+            [m * (1.0 + d), m * (1.0 - d), -m * (1.0 + d)]
+        })
+    })
+}
+
 /// Points within a few ulps of multiples of pi/2, where the reduction cancels most.
 fn near_multiples_of_pio2(n: usize) -> impl Iterator<Item = f64> {
     (1..=n).flat_map(|k| {
@@ -137,6 +150,10 @@ fn sin_and_cos_are_within_one_ulp() {
         (
             "near multiples of pi/2",
             near_multiples_of_pio2(500).collect(),
+        ),
+        (
+            "2^-18 to 2^-46 from multiples of pi/2",
+            between_multiples_of_pio2(200).collect(),
         ),
         (
             "[1.6e6, 1e9] (Payne-Hanek)",
@@ -366,7 +383,8 @@ fn sin_cos_are_fdlibms_bits_as_the_libm_crate_computes_them() {
     // compared where a reduction happens.
     let xs = grid(-1e5, 1e5, 200_000, 11)
         .chain(grid(-40.0, 40.0, 100_000, 12))
-        .chain(near_multiples_of_pio2(2_000));
+        .chain(near_multiples_of_pio2(2_000))
+        .chain(between_multiples_of_pio2(2_000));
     let mut differ = 0;
     let mut first = None;
     for x in xs {
