@@ -383,7 +383,10 @@ fn sin_cos_are_fdlibms_bits_as_the_libm_crate_computes_them() {
     // compared where a reduction happens.
     let xs = grid(-1e5, 1e5, 200_000, 11)
         .chain(grid(-40.0, 40.0, 100_000, 12))
-        .chain(near_multiples_of_pio2(2_000))
+        // Every multiple of pi/2 of the medium range (|x| < 2^20 pi/2) with its neighbours:
+        // among them are the doubles closest to a multiple, where the second round cancels
+        // more than 49 bits and the third round is needed.
+        .chain(near_multiples_of_pio2(1 << 20))
         .chain(between_multiples_of_pio2(2_000));
     let mut differ = 0;
     let mut first = None;
