@@ -453,12 +453,8 @@ pub(crate) fn sig4(x: f64) -> String {
     }
 }
 
-/// The relative size below which an entry of a designed matrix is solver noise: shown as `0` in
-/// the text and HTML reports (the JSON keeps the solver's value).
-pub(crate) const NOISE: f64 = 1e-9;
-
 /// A matrix of a design JSON (an array of rows) with 4 significant digits, one row per line; an
-/// entry below [`NOISE`] times the largest magnitude is shown as `0`.
+/// entry below [`crate::report::NOISE`] times the largest magnitude is shown as `0`.
 fn matrix_text(v: Option<&Value>, indent: &str) -> String {
     let Some(rows) = v.and_then(Value::as_array) else {
         return format!("{indent}-\n");
@@ -479,7 +475,7 @@ fn matrix_text(v: Option<&Value>, indent: &str) -> String {
             nums(r)
                 .into_iter()
                 .map(|x| match x {
-                    Some(x) if x.abs() < NOISE * scale => "0".into(),
+                    Some(x) if x.abs() < crate::report::NOISE * scale => "0".into(),
                     Some(x) => sig4(x),
                     None => "-".into(),
                 })

@@ -121,8 +121,12 @@ pub(crate) fn sig4(v: &serde_json::Value) -> String {
     }
 }
 
-/// A matrix (JSON rows) as an HTML table with 4 significant digits; an entry below
-/// [`crate::design::NOISE`] times the largest magnitude is solver noise and shown as `0`.
+/// The relative size below which an entry of a designed matrix is solver noise: shown as `0` in
+/// the text and HTML reports (the JSON keeps the solver's value).
+pub(crate) const NOISE: f64 = 1e-9;
+
+/// A matrix (JSON rows) as an HTML table with 4 significant digits; an entry below [`NOISE`]
+/// times the largest magnitude is solver noise and shown as `0`.
 fn matrix_html(m: &serde_json::Value) -> String {
     let Some(rows) = m.as_array() else {
         return "-".into();
@@ -137,9 +141,7 @@ fn matrix_html(m: &serde_json::Value) -> String {
     for r in rows {
         s += "<tr>";
         for v in cells(r) {
-            let noise = v
-                .as_f64()
-                .is_some_and(|x| x.abs() < crate::design::NOISE * scale);
+            let noise = v.as_f64().is_some_and(|x| x.abs() < NOISE * scale);
             let shown = if noise { "0".to_string() } else { sig4(&v) };
             s += &format!("<td>{shown}</td>");
         }
