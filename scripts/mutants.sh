@@ -8,7 +8,9 @@
 #   scripts/mutants.sh --in-diff REV [FILE...] only the lines changed since REV (`git diff REV`:
 #                                              commits after REV and uncommitted edits; a new
 #                                              file counts once it is `git add`ed)
-#   scripts/mutants.sh ... -- ARGS...          pass ARGS on to cargo mutants (e.g. --shard 0/4)
+#   scripts/mutants.sh ... -- ARGS...          pass ARGS on to cargo mutants (e.g. --shard 0/4,
+#                                              or --cargo-arg=--test=math_accuracy to build
+#                                              and run only that test target)
 #
 # Settings for the shared 2-core machine: one job (`-j 1`), the incremental `mutants` profile of
 # the root Cargo.toml (a mutant rebuilds only what it changed), `nice`, a test timeout per mutant
