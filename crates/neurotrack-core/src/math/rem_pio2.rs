@@ -226,3 +226,49 @@ fn reduce_chunks(x: &[f64], e0: i32) -> (i32, f64, f64) {
         return (n & 7, y0, y1);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `scalbn` is musl's: the `libm` crate's port of the same function is an independent
+    /// implementation, bit for bit, over the whole exponent range (both overflow and both
+    /// underflow steps, subnormal results, signs, zero, infinities and NaN).
+    #[test]
+    fn scalbn_is_musls_bit_for_bit() {
+        let xs = [
+            1.0,
+            -1.5,
+            3.141_592_653_589_793,
+            1e300,
+            -1e-300,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -2.5e-310,
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        // And 400 doubles of every magnitude (random bit patterns, finite).
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let random = core::iter::from_fn(move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            Some(f64::from_bits(state))
+        })
+        .filter(|x| x.is_finite())
+        .take(400);
+        for x in xs.into_iter().chain(random) {
+            for n in -2300..=2300 {
+                let (a, b) = (scalbn(x, n), libm::scalbn(x, n));
+                assert!(
+                    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                    "scalbn({x:e}, {n}) = {a:e}, musl {b:e}"
+                );
+            }
+        }
+    }
+}
