@@ -281,8 +281,10 @@ pub fn continuous_theta_d<P: Path + ?Sized>(path: &P, t: f64) -> Option<f64> {
     let dir = if t < 0.0 { -1.0 } else { 1.0 };
     let mut s = 0.0f64;
     let start = path.eval(0.0);
-    let mut angle = start.tangent_angle();
+    let mut angle = path.theta_d0();
     let mut omega = start.omega_d();
+    // The wrapped tangent angle at the last point reached (at `t` when the loop ends).
+    let mut at_s = start.tangent_angle();
     let mut h = H_MAX;
     let mut evals = 1usize;
     while dir * (t - s) > 0.0 {
@@ -301,22 +303,23 @@ pub fn continuous_theta_d<P: Path + ?Sized>(path: &P, t: f64) -> Option<f64> {
         };
         let c = path.eval(s_next);
         evals += 1;
-        let turn = crate::math::wrap_angle(c.tangent_angle() - crate::math::wrap_angle(angle));
+        let tangent = c.tangent_angle();
+        let turn = crate::math::wrap_angle(tangent - crate::math::wrap_angle(angle));
         if turn.abs() > TURN && h > H_MIN {
             h = (h * 0.5).max(H_MIN);
             continue;
         }
         angle += turn;
         omega = c.omega_d();
+        at_s = tangent;
         s = s_next;
         if turn.abs() < TURN / 4.0 {
             h = (h * 2.0).min(H_MAX);
         }
     }
-    // The tangent angle at `t` itself (bit for bit the wrapped one, on the branch reached).
-    let at_t = path.eval(t).tangent_angle();
-    let k = libm::round((angle - at_t) / core::f64::consts::TAU);
-    Some(at_t + k * core::f64::consts::TAU).filter(|a| a.is_finite())
+    // The tangent angle at `t` itself (bit for bit the wrapped one), on the branch reached.
+    let k = libm::round((angle - at_s) / core::f64::consts::TAU);
+    Some(at_s + k * core::f64::consts::TAU).filter(|a| a.is_finite())
 }
 
 /// Sample a reference at `t` given the integrated `theta_d` (eq. (3)).
