@@ -132,6 +132,17 @@ def error_norm(result: RunResult) -> np.ndarray:
     return np.sqrt(s["e1"] ** 2 + s["e2"] ** 2 + s["e3"] ** 2)
 
 
+def _log_time_axes(ax: Any, ylabel: str, title: str) -> Any:
+    """Finish a log-scale plot over time: labels, title, grid and legend."""
+    ax.set_yscale("log")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="upper right")
+    return ax
+
+
 def error(results: Results, ax: Optional[Any] = None) -> Any:
     """The norm of the tracking error ``|e|`` against ``t``, log y-axis (Fig. 6 of the report).
 
@@ -149,13 +160,7 @@ def error(results: Results, ax: Optional[Any] = None) -> Any:
     ax = _axes(ax)
     for (_, r), kw in zip(pairs, _styles(pairs)):
         ax.plot(r.series["t"], error_norm(r), lw=0.9, **kw)
-    ax.set_yscale("log")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("|e| [m, rad]")
-    ax.set_title("Euclidean norm of the tracking error")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="upper right")
-    return ax
+    return _log_time_axes(ax, "|e| [m, rad]", "Euclidean norm of the tracking error")
 
 
 def xy(results: Results, ax: Optional[Any] = None, reference: bool = True) -> Any:
@@ -280,13 +285,7 @@ def identifier(result: RunResult, ax: Optional[Any] = None) -> Any:
     if ax is not None and not isinstance(ax, (list, tuple, np.ndarray)):
         delta = np.sqrt(sum((s[kh] - s[k]) ** 2 for k, kh, _ in _COMPONENTS))
         ax.plot(t, delta, color=ESTIMATE_COLOUR, lw=0.9, label=f"|ê − e|, {label}")
-        ax.set_yscale("log")
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel("|ê − e| [m, rad]")
-        ax.set_title("Identification error")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(loc="upper right")
-        return ax
+        return _log_time_axes(ax, "|ê − e| [m, rad]", "Identification error")
     if ax is None:
         fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
     else:

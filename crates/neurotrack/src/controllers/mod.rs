@@ -177,7 +177,11 @@ pub(crate) fn check_gain_range(
             }
             Ok(())
         }
-        _ => Ok(()),
+        // Checked when built (fosm, approx_lin: their rules depend on dt and the reference), or
+        // no gain in the range's sense (dnn_ism's K is designed; rpp, mpc validate their own).
+        Section::DnnIsm | Section::Fosm | Section::ApproxLin | Section::Rpp | Section::Mpc => {
+            Ok(())
+        }
     }
 }
 
